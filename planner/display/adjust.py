@@ -1,6 +1,6 @@
 """A user's fine adjustment of a placed model: offset, rotation and scale about its centre.
 
-The automatic placement (planner.placement: up, front, fit, depth scale) puts the
+The automatic placement (planner.display.placement: up, front, fit, depth scale) puts the
 model in the display; the adjustment then moves it by ``offset`` mm, turns it by
 Euler angles (degrees, about display X, then Y, then Z) and scales it uniformly,
 both about the centre of its placed bounding box, so the numeric fields and the

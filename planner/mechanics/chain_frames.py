@@ -1,6 +1,6 @@
 """Partial-fold kinematics of many chain states at once, for statics.
 
-The same rule as ``planner.kinematics.forward`` (docs/planning.md "Forward kinematics",
+The same rule as ``planner.lattice.kinematics.forward`` (docs/planning.md "Forward kinematics",
 partial folds), batched over any leading axes so that statics can pose every
 motor run of every chain in one pass. Points are complex numbers u + iv. A rung
 is its right end B and the vector r = A - B to its left end; each particle maps

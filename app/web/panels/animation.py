@@ -1,7 +1,7 @@
 """The "Fold animation" panel: play / pause, speed, a step slider to scrub, elapsed time.
 
 A daemon thread advances the position while playing and draws every chain in its
-partial pose (planner.kinematics.forward with per-particle phi). A new plan stops
+partial pose (planner.lattice.kinematics.forward with per-particle phi). A new plan stops
 the animation and shows the plan folded. The camera follows the particles that
 move (they start a chain's length below the display), unless the user moved it;
 at the end, and on *Show folded plan*, it frames the plan again. The step slider
