@@ -21,6 +21,7 @@ __all__ = [
     "mixed_side_chains",
     "schedule_from_orders",
     "schedule_problems",
+    "unequal_fold_counts",
     "validate_schedule",
 ]
 
@@ -33,14 +34,26 @@ def folded_indices(chain: ChainPlan) -> np.ndarray:
 def folding_chains(plan: DisplayPlan) -> list[ChainPlan]:
     """The chains that fold (they fit); InputError unless all fold the same number."""
     chains = [c for c in plan.chains if c.fits]
-    counts = {c.index: c.folded_count for c in chains}
-    if len(set(counts.values())) > 1:
-        listing = ", ".join(f"chain {j}: {n}" for j, n in counts.items())
-        raise InputError(
-            f"chains fold different numbers of particles ({listing}); "
-            "one motor needs the same number in every chain"
-        )
+    problem = unequal_fold_counts(chains)
+    if problem:
+        raise InputError(problem)
     return chains
+
+
+def unequal_fold_counts(chains) -> str | None:
+    """The one-motor rule: every chain that folds folds the same number of particles.
+
+    ``chains``: the plan's chains that fit. None when they agree, else the line that
+    lists each chain's count (the one wording, for the planner, the schedule checks and
+    the driver)."""
+    counts = {c.index: c.folded_count for c in chains}
+    if len(set(counts.values())) <= 1:
+        return None
+    listing = ", ".join(f"chain {j}: {n}" for j, n in counts.items())
+    return (
+        f"chains fold different numbers of particles ({listing}); "
+        "one motor needs the same number in every chain"
+    )
 
 
 def schedule_from_orders(chain_indices, orders: np.ndarray, batches=None) -> tuple[MotorRun, ...]:
@@ -87,13 +100,9 @@ def schedule_problems(plan: DisplayPlan, schedule=None) -> list[str]:
     chains = {c.index: c for c in plan.chains if c.fits}
     overflow = {c.index for c in plan.chains} - set(chains)
     problems: list[str] = []
-    counts = {c.folded_count for c in chains.values()}
-    if len(counts) > 1:
-        listing = ", ".join(f"chain {j}: {c.folded_count}" for j, c in chains.items())
-        problems.append(
-            f"chains fold different numbers of particles ({listing}); "
-            "one motor needs the same number in every chain"
-        )
+    unequal = unequal_fold_counts(chains.values())
+    if unequal:
+        problems.append(unequal)
     seen: set[tuple[int, int]] = set()
     for r, run in enumerate(schedule):
         per_chain = dict.fromkeys(chains, 0)
