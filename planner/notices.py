@@ -33,6 +33,8 @@ CODES = {
     "strip_fallback": "the strip planner failed on a region; the paper's walk planned it",
     # planner/display/stages.py
     "seen_region": "a chain whose full outline overflows follows what is seen from the front",
+    # planner/display/relief.py
+    "low_relief": "a display from a model stands out less than two particle edges",
     # planner/display/fidelity.py
     "miss_thin": "a chain misses its section at a feature thinner than a particle",
     "miss_erased": "a chain misses its section where the walk erased a feature",

@@ -27,6 +27,7 @@ __all__ = [
     "Range",
     "STANDOFF",
     "check_affine",
+    "silhouette_depth",
 ]
 
 
@@ -79,6 +80,21 @@ PARTICLE_MASS = Range(
 DEPTH_SCALE = Range(
     "depth scale", 0.01, 1.0, "", "a relief deeper than 1 or flattened below 1 % shows nothing"
 )
+
+
+def silhouette_depth(particles_per_chain: int, edge_length: float) -> Range:
+    """The range of a silhouette relief's depth (planner.display.silhouette) on a display of
+    N particles of edge l per chain: above 0, and no deeper than a chain reaches from the
+    wall (folded along a lattice row, a particle advances half an edge: N * l / 2)."""
+    reach = particles_per_chain * edge_length / 2
+    return Range(
+        "silhouette depth",
+        0.1,
+        reach,
+        "mm",
+        f"above 0, and a chain of {particles_per_chain} particles of {edge_length:g} mm "
+        f"reaches at most {reach:g} mm from the wall",
+    )
 
 
 #: Hardware profile fields (planner/mechanics/profile.py) with a physical range beyond

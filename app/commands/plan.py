@@ -34,6 +34,7 @@ from chainfold.planner.files.profiles import bundled_profiles_by_name
 from chainfold.planner.files.project import is_project, project_from_dict
 from chainfold.planner.mechanics.verdict import plan_verdicts
 from chainfold.planner.plan_model import DisplaySettings
+from chainfold.planner.ranges import silhouette_depth
 
 # The fields' defaults, read without building a display (which checks the limits at run time).
 _DEFAULTS = SimpleNamespace(**{f.name: f.default for f in fields(DisplaySettings)})
@@ -101,6 +102,15 @@ def register(subparsers) -> None:
         type=float,
         default=1.0,
         help="compress the model's depth by this factor, 0 < d <= 1 (bas-relief)",
+    )
+    place.add_argument(
+        "--silhouette",
+        type=float,
+        default=None,
+        metavar="DEPTH",
+        help="plan the model's outline seen from the front, raised DEPTH mm off the wall, "
+        "instead of the model: for a flat model (a cut-out, a plate) that shows nothing "
+        'face-on (docs/planning.md "Silhouette relief"); overrides a project\'s',
     )
     place.add_argument(
         "--fit",
@@ -183,12 +193,16 @@ def register(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     settings = _settings(args)
+    if args.silhouette is not None:  # before any loading (the planner checks it too)
+        silhouette_depth(settings.particles_per_chain, settings.edge_length).check(args.silhouette)
     path = resolve_model(args.mesh)
     max_bytes = None if args.max_mb is None else positive_limit(args.max_mb, "--max-mb") * 1e6
     project = _read_project(path)
     bar = ProgressBar()
     if project is not None:
         design = _override_display(project, args)
+        if args.silhouette is not None:
+            design = design.with_silhouette(args.silhouette)
         name = design.model.name if design.model is not None else "a project without a model"
         try:
             plan = plan_design(design, progress=bar, planner=args.planner)
@@ -223,6 +237,7 @@ def run(args: argparse.Namespace) -> int:
                 fill=args.fill,
                 progress=bar,
                 planner=args.planner,
+                silhouette=args.silhouette,
             )
         finally:
             bar.close()

@@ -45,6 +45,8 @@ class Design:
 
     ``placement`` is the automatic placement and ``adjust`` the user's offset /
     rotation / scale on top of it; ``model`` None plans the straight wall curves.
+    ``silhouette``: the depth (mm) of the model's silhouette relief, planned instead of
+    the model (docs/planning.md "Silhouette relief"); None plans the model itself.
     """
 
     model: Model | None
@@ -53,6 +55,7 @@ class Design:
     settings: DisplaySettings = field(default_factory=DisplaySettings)
     fill: str = FillMode.BRIDGE.value
     edits: tuple[Edit, ...] = ()
+    silhouette: float | None = None
 
     def with_settings(self, settings: DisplaySettings) -> Design:
         return replace(self, settings=settings)
@@ -64,8 +67,15 @@ class Design:
         return replace(self, placement=placement, adjust=adjust or self.adjust)
 
     def with_model(self, model: Model, placement: Placement) -> Design:
-        """A new model starts with its own placement and no edits (they were for the old shape)."""
-        return replace(self, model=model, placement=placement, adjust=Adjust(), edits=())
+        """A new model starts with its own placement, no edits and no silhouette relief
+        (they were for the old shape)."""
+        return replace(
+            self, model=model, placement=placement, adjust=Adjust(), edits=(), silhouette=None
+        )
+
+    def with_silhouette(self, depth: float | None) -> Design:
+        """The design planned on the model's silhouette relief of ``depth`` mm (None: off)."""
+        return replace(self, silhouette=None if depth is None else float(depth))
 
     def with_edit(self, edit: Edit) -> Design:
         return replace(self, edits=self.edits + (edit,))

@@ -8,8 +8,13 @@
    turned into the chain's curve (docs/frames.md "From a section to a chain curve");
    ``wall_curves`` without a model;
 3. ``edit_curves``: the user's shape edits applied to those curves;
-4. ``plan_chains`` (planner.display.chain_plans): every chain planned;
+4. ``plan_chains`` (planner.display.chain_plans): every chain planned, then its visible
+   relief measured (planner.display.relief; a warning when a model shows nothing);
 5. ``source_info``: what the plan records about the model.
+
+A silhouette depth (``place_model(silhouette=...)``) plans the model's outline raised off
+the wall instead of the model (planner.display.silhouette; docs/planning.md "Silhouette
+relief"): built in the display frame after the turn, placed and fitted like the model.
 
 ``plan_design`` and ``plan_display`` are their composition; the app's pipeline is a
 cache around the same stages (app/web/design/pipeline.py).
@@ -21,9 +26,10 @@ from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
+import trimesh
 from shapely.geometry import box
 
-from chainfold.planner import limits
+from chainfold.planner import limits, ranges
 from chainfold.planner import tolerances as tol
 from chainfold.planner.display.adjust import Adjust, adjust_matrix
 from chainfold.planner.display.chain_plans import (
@@ -50,6 +56,8 @@ from chainfold.planner.display.placement import (
     transform_vertices,
 )
 from chainfold.planner.display.regions import FillMode, chain_curve
+from chainfold.planner.display.relief import plan_relief, relief_warning
+from chainfold.planner.display.silhouette import outline, raised, raised_frame
 from chainfold.planner.display.slicing import bounding_diagonal, section_segments
 from chainfold.planner.errors import InputError
 from chainfold.planner.files.meshes import LoadedMesh
@@ -68,6 +76,7 @@ __all__ = [
     "plan_placed",
     "source_info",
     "wall_curves",
+    "with_relief",
 ]
 
 
@@ -81,7 +90,10 @@ class PlacedModel:
     chosen (None for an explicit transform). fit: how it was scaled and what binds
     (None until planned; the budget fit sets it). curves / plan: the chain curves
     (for ``fill``) and the plan the budget search made at this placement, reused by
-    the later stages when nothing changed in between.
+    the later stages when nothing changed in between. silhouette: the depth (mm) when
+    vertices and faces are the model's silhouette relief (its outline raised off the
+    wall, planner.display.silhouette) and not the model; ``transform`` still places the
+    model's file, and model_mm (3,) is then the model's own placed box size.
     """
 
     vertices: np.ndarray
@@ -94,6 +106,15 @@ class PlacedModel:
     fit: FitReport | None = None
     curves: tuple[ChainCurve, ...] | None = None
     fill: str | None = None
+    silhouette: float | None = None
+    model_mm: tuple[float, float, float] | None = None
+
+    def model_size(self) -> tuple[float, float, float]:
+        """(width X, depth Y, height Z) of the model's placed bounding box, mm."""
+        if self.model_mm is not None:
+            return self.model_mm
+        extent = np.ptp(self.vertices, axis=0) if len(self.vertices) else np.zeros(3)
+        return tuple(float(v) for v in extent)
 
 
 def place_model(
@@ -104,6 +125,7 @@ def place_model(
     *,
     fill: FillMode | str = FillMode.BRIDGE,
     relative_scale: float | None = None,
+    silhouette: float | None = None,
 ) -> PlacedModel:
     """The model placed by ``placement`` (up, front, fit), then moved by ``adjust``.
 
@@ -111,7 +133,16 @@ def place_model(
     fit) by plan_chains' default planner, whatever planner the plan is then made with,
     so that ``--planner paper`` changes the walk and nothing else, the placement
     included; unless ``relative_scale`` (times the fit to width and height) is given.
+    ``silhouette`` (mm, None: off): place the model's silhouette relief of that depth
+    instead (``_silhouette_placed``).
     """
+    if silhouette is not None:
+        ranges.silhouette_depth(settings.particles_per_chain, settings.edge_length).check(
+            silhouette
+        )
+        return _silhouette_placed(
+            loaded, placement, settings, adjust, FillMode.parse(fill), relative_scale, silhouette
+        )
     file_vertices = np.asarray(loaded.mesh.vertices, dtype=np.float64)
     faces = np.asarray(loaded.mesh.faces)
     if placement.transform is not None:
@@ -169,6 +200,76 @@ def _budget_placed(loaded, original, placement, turn, settings, adjust, fill) ->
     if not placed.fit.fits and fill is not FillMode.RELIEF:
         placed = search.run_seen(placed.fit.shift_mm)
     return _with_adjust(replace(placed, orientation=turn), adjust, loaded)
+
+
+def _silhouette_placed(loaded, placement, settings, adjust, fill, relative_scale, depth):
+    """The silhouette relief of ``depth`` mm placed as the model would be (docs/planning.md
+    "Silhouette relief"): its outline is the model's seen from the front once turned (up,
+    front; or once placed by an explicit transform), raised from the wall to ``depth``;
+    the fit scales and moves the outline as it would the model and keeps the depth, so
+    the budget search fits the relief's own plans; the user's adjustment then moves,
+    turns and scales it like any model, about its own centre."""
+    file_vertices = np.asarray(loaded.mesh.vertices, dtype=np.float64)
+    faces = np.asarray(loaded.mesh.faces)
+    if placement.transform is not None:
+        base = placement_transform(loaded, placement, settings)
+        vertices, solid = raised(outline(transform_vertices(file_vertices, base), faces), depth)
+        centre = (vertices.min(axis=0) + vertices.max(axis=0)) / 2
+        move = _adjusted(np.eye(4), adjust, centre)
+        transform = move @ base
+        return PlacedModel(
+            transform_vertices(vertices, move),
+            solid,
+            transform,
+            centre,
+            fit_mode="transform",
+            silhouette=float(depth),
+            model_mm=_placed_size(file_vertices, transform),
+        )
+    turn = orientation(loaded, placement)
+    placement = replace(placement, up=turn.up, front=turn.front)
+    frame = placement_frame(loaded, placement)
+    vertices, solid, raised_at = raised_frame(loaded, frame, turn.up, turn.front, depth)
+    relief = replace(loaded, mesh=trimesh.Trimesh(vertices, solid, process=False))
+    if placement.fit == "budget" and relative_scale is None:
+        search = _BudgetSearch(relief, placement, raised_at, settings, fill)
+        placed = search.run()
+        if not placed.fit.fits and fill is not FillMode.RELIEF:
+            placed = search.run_seen(placed.fit.shift_mm)
+    else:
+        base = raised_at.matrix(placement, settings, relative_scale or 1.0)
+        placed = PlacedModel(
+            transform_vertices(vertices, base),
+            solid,
+            base,
+            raised_at.centre(base),
+            fit_mode=placement.fit,
+            size_limit=raised_at.size_limit(settings),
+        )
+    # the model's own placement at the same scale and shift: the relief's x and z rows,
+    # its depth scaled as they are and its back on the wall
+    model = placed.transform.copy()
+    model[1, 1], model[1, 3] = model[0, 0], -model[0, 0] * frame.lower[1]
+    model = model @ frame.rotation
+    placed = replace(placed, orientation=turn, silhouette=float(depth))
+    if adjust is not None and not adjust.is_identity:
+        move = adjust_matrix(adjust, placed.centre)
+        placed = replace(
+            placed,
+            vertices=transform_vertices(vertices, move @ placed.transform),
+            curves=None,
+            fill=None,
+        )
+        model = move @ model
+    return replace(placed, transform=model, model_mm=_placed_size(file_vertices, model))
+
+
+def _placed_size(file_vertices: np.ndarray, transform: np.ndarray) -> tuple[float, float, float]:
+    """(3,) the size of the model's bounding box placed by ``transform``, mm."""
+    if not len(file_vertices):
+        return (0.0, 0.0, 0.0)
+    placed = transform_vertices(file_vertices, transform)
+    return tuple(float(v) for v in np.ptp(placed, axis=0))
 
 
 def _with_adjust(placed: PlacedModel, adjust: Adjust | None, loaded: LoadedMesh) -> PlacedModel:
@@ -544,6 +645,8 @@ def source_info(
     if placed is not None and placed.orientation is not None:
         turn = placed.orientation
         extra.update(up=turn.up, up_from=turn.up_from, front=turn.front, front_from=turn.front_from)
+    if placed is not None and placed.silhouette is not None:
+        extra["silhouette_mm"] = placed.silhouette
     return SourceInfo(loaded.name, loaded.sha256, np.asarray(transform, dtype=float), extra)
 
 
@@ -568,16 +671,34 @@ def plan_placed(
     planner: str = DEFAULT_PLANNER,
 ) -> DisplayPlan:
     """Stage 4 for a placed model: ``plan_chains`` by ``planner``; the source then says how
-    the model was scaled and what binds (planner.display.fit.FitReport)."""
+    the model was scaled and what binds (planner.display.fit.FitReport), and the plan
+    carries its visible relief against the model's placed size (``with_relief``)."""
     plan = plan_chains(curves, settings, source=source, progress=progress, planner=planner)
-    if placed is None or source is None or placed.fit_mode == "transform":
+    if placed is not None and source is not None and placed.fit_mode != "transform":
+        report = placed.fit  # the budget fit's, made before any edit
+        if report is None:
+            counts = {c.index: c.curve_particles for c in plan.chains}
+            n = settings.particles_per_chain
+            report = size_report(placed.fit_mode, counts, n, placed.size_limit)
+        extra = {**source.extra, **report.to_extra()}
+        plan = replace(plan, source=replace(source, extra=extra))
+    return with_relief(plan, placed)
+
+
+def with_relief(plan: DisplayPlan, placed: PlacedModel | None) -> DisplayPlan:
+    """The plan with its visible relief (``extra["relief"]``, planner.display.relief), and
+    the low-relief warning among the display's warnings when a model (``placed``) shows
+    less than two particle edges of relief."""
+    model = None if placed is None else placed.model_size()
+    silhouette = None if placed is None else placed.silhouette
+    relief = plan_relief(plan, model, silhouette)
+    if relief is None:
         return plan
-    report = placed.fit  # the budget fit's, made before any edit
-    if report is None:
-        counts = {c.index: c.curve_particles for c in plan.chains}
-        n = settings.particles_per_chain
-        report = size_report(placed.fit_mode, counts, n, placed.size_limit)
-    return replace(plan, source=replace(source, extra={**source.extra, **report.to_extra()}))
+    extra = {**plan.extra, "relief": relief.as_dict()}
+    warning = relief_warning(relief)
+    if warning is not None:
+        extra["warnings"] = [*extra.get("warnings", []), warning]
+    return replace(plan, extra=extra)
 
 
 def plan_design(
@@ -595,7 +716,14 @@ def plan_design(
         source = None
     else:
         loaded = design.model.loaded
-        placed = place_model(loaded, design.placement, settings, design.adjust, fill=design.fill)
+        placed = place_model(
+            loaded,
+            design.placement,
+            settings,
+            design.adjust,
+            fill=design.fill,
+            silhouette=design.silhouette,
+        )
         curves = placed_curves(placed, settings, design.fill)
         source = source_info(loaded, placed.transform, design.fill, placed)
     curves = edit_curves(curves, design.edits, settings)
@@ -620,6 +748,7 @@ def plan_display(
     curve_overrides: Mapping[int, np.ndarray] | None = None,
     progress: Progress | None = None,
     planner: str = DEFAULT_PLANNER,
+    silhouette: float | None = None,
 ) -> DisplayPlan:
     """The display plan of a model.
 
@@ -638,23 +767,27 @@ def plan_display(
     progress : callable(fraction 0..1, message), optional
     planner : "strip" (default: keeps features thinner than a particle) or "paper" (the
         seed paper's walk on every chain's curve); docs/planning.md
+    silhouette : float, optional
+        Plan the model's silhouette relief of this depth (mm) instead of the model
+        (docs/planning.md "Silhouette relief").
     """
     fill = FillMode.parse(fill)
     loaded = mesh if isinstance(mesh, LoadedMesh) else None
     trimesh_mesh = mesh.mesh if loaded is not None else mesh
     if not hasattr(trimesh_mesh, "faces"):
         raise InputError("plan_display needs a LoadedMesh or a trimesh.Trimesh")
-    placed = None
     if transform is None and loaded is not None:
-        placed = place_model(loaded, placement or Placement(), settings, fill=fill)
+        placed = place_model(
+            loaded, placement or Placement(), settings, fill=fill, silhouette=silhouette
+        )
         transform = placed.transform
         curves = placed_curves(placed, settings, fill)
     else:
         transform = np.eye(4) if transform is None else np.asanyarray(transform, dtype=float)
         if transform.shape != (4, 4):
             raise InputError(f"transform must be a 4x4 matrix, got shape {transform.shape}")
-        vertices = transform_vertices(trimesh_mesh.vertices, transform)
-        curves = chain_curves(vertices, trimesh_mesh.faces, settings, fill=fill, progress=progress)
+        placed = _given_placed(trimesh_mesh, transform, settings, silhouette)
+        curves = chain_curves(placed.vertices, placed.faces, settings, fill=fill, progress=progress)
     for j, points in (curve_overrides or {}).items():
         if not 0 <= j < settings.chains:
             raise InputError(
@@ -665,6 +798,8 @@ def plan_display(
         source = source_info(loaded, transform, fill, placed)
     else:
         source = SourceInfo("mesh", "", transform, {"fill": fill.value})
+        if silhouette is not None:
+            source.extra["silhouette_mm"] = float(silhouette)
     return plan_placed(
         placed,
         curves,
@@ -673,4 +808,30 @@ def plan_display(
         edited=bool(curve_overrides),
         progress=progress,
         planner=planner,
+    )
+
+
+def _given_placed(mesh, transform: np.ndarray, settings: DisplaySettings, silhouette):
+    """A mesh placed by exactly ``transform`` (file units -> display mm), or its silhouette
+    relief of depth ``silhouette`` mm raised off the wall where it lies."""
+    file_vertices = np.asarray(mesh.vertices, dtype=np.float64)
+    faces = np.asarray(mesh.faces)
+    vertices = transform_vertices(file_vertices, transform)
+    model_mm = None
+    if silhouette is not None:
+        ranges.silhouette_depth(settings.particles_per_chain, settings.edge_length).check(
+            silhouette
+        )
+        model_mm = tuple(float(v) for v in np.ptp(vertices, axis=0)) if len(vertices) else None
+        vertices, faces = raised(outline(vertices, faces), silhouette)
+        silhouette = float(silhouette)
+    centre = (vertices.min(axis=0) + vertices.max(axis=0)) / 2 if len(vertices) else np.zeros(3)
+    return PlacedModel(
+        vertices,
+        faces,
+        transform,
+        centre,
+        fit_mode="transform",
+        silhouette=silhouette,
+        model_mm=model_mm,
     )

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from chainfold.planner.display.relief import Relief, plan_relief
 from chainfold.planner.plan_model import ChainPlan, DisplayPlan
 
 #: The fidelity figures the summary reports, with their names in the table.
@@ -33,6 +34,7 @@ __all__ = [
     "all_warnings",
     "miss_rows",
     "placement_facts",
+    "relief_text",
     "summarize",
     "summary_table",
 ]
@@ -44,7 +46,10 @@ class DisplaySummary:
     folded: folded particles in all chains; worst_error_mm / worst_chain: the largest
     error_mm over all chains and its chain (None without chains); worst: per fidelity
     figure (FIGURES) its Worst; overflows: chains that do not fit; warnings: chain and
-    display warnings; all_fit: no overflow; planner: the plan's planner, if recorded.
+    display warnings; all_fit: no overflow; planner: the plan's planner, if recorded;
+    relief: how far the display stands out from the wall (planner.display.relief), the
+    plan's own record or, for a plan without one, measured from its particles (None for
+    a plan without a display).
     """
 
     chains: int
@@ -59,6 +64,7 @@ class DisplaySummary:
     all_fit: bool
     planner: str | None = None
     seen_region: tuple[int, ...] = ()
+    relief: Relief | None = None
 
 
 def _worst(chains: tuple[ChainPlan, ...], key: str) -> Worst:
@@ -92,7 +98,34 @@ def summarize(plan: DisplayPlan) -> DisplaySummary:
         all_fit=overflows == 0,
         planner=planner if isinstance(planner, str) else None,
         seen_region=tuple(c.index for c in plan.chains if c.follows == "seen_region"),
+        relief=_relief(plan),
     )
+
+
+def _relief(plan: DisplayPlan) -> Relief | None:
+    """The relief the plan records (``extra["relief"]``), else measured from its particles."""
+    extra = plan.extra if isinstance(plan.extra, dict) else {}
+    recorded = Relief.from_dict(extra.get("relief"), plan.edge_length)
+    return recorded if recorded is not None else plan_relief(plan)
+
+
+def relief_text(relief: Relief) -> str:
+    """The visible relief in one line, e.g. "front 45.0 mm = 4.5 l from the wall (90 % of
+    the face within 44.0 mm); 30.0 mm = 3.0 l beyond a straight chain; model 231 wide,
+    2.3 deep, 300 tall (mm), silhouette 40 mm" (the CLI's row and the app's line)."""
+    l = relief.edge_mm
+    text = (
+        f"front {relief.front_mm:.1f} mm = {relief.front_mm / l:.1f} l from the wall "
+        f"(90 % of the face within {relief.typical_mm:.1f} mm); "
+        f"{relief.stands_out_mm:.1f} mm = {relief.stands_out_mm / l:.1f} l beyond a "
+        "straight chain"
+    )
+    if relief.model_mm is not None:
+        width, depth, height = relief.model_mm
+        text += f"; model {width:.0f} wide, {depth:.3g} deep, {height:.0f} tall (mm)"
+    if relief.silhouette_mm is not None:
+        text += f", silhouette {relief.silhouette_mm:g} mm"
+    return text
 
 
 def all_warnings(plan: DisplayPlan) -> list[str]:
@@ -114,8 +147,10 @@ def summary_table(plan: DisplayPlan, verdicts: dict | None = None) -> str:
     def mm(value: float, chain: int | None) -> str:
         return "-" if chain is None else f"{value:.2f} mm = {value / l:.2f} l (chain {chain})"
 
-    rows = [
-        ("chains", str(s.chains)),
+    rows = [("chains", str(s.chains))]
+    if s.relief is not None:
+        rows.append(("visible relief", relief_text(s.relief)))
+    rows += [
         ("particles", f"{s.particles} listed, {s.folded} folded"),
         ("folded per chain (K*)", str(s.folded_per_chain)),
     ]

@@ -116,11 +116,13 @@ def test_error_is_the_directed_hausdorff_distance(settings):
 
 def test_small_standoff_warns_that_particles_reach_behind_the_wall(settings):
     plan = plan_display(box([500, 0, -10], [510, 5, 0]), settings.with_(standoff=2.0))
-    assert plan.extra["warnings"] == [
+    # (the box lies beside the display: the low-relief warning says so too)
+    assert [w for w in plan.extra["warnings"] if w.code == "standoff"] == [
         "standoff 2 mm is less than l/2 = 5 mm: "
         "particles of a straight descent reach behind the wall"
     ]
-    assert plan_display(box([500, 0, -10], [510, 5, 0]), settings).extra["warnings"] == []
+    other = plan_display(box([500, 0, -10], [510, 5, 0]), settings).extra["warnings"]
+    assert [w.code for w in other] == ["low_relief"]
 
 
 def test_replanning_from_edited_curves_needs_no_slicing(settings):
