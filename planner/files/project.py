@@ -9,7 +9,9 @@
  "display": {"chains", "pitch", "edge_length", "particles_per_chain", "height",
              "standoff" (mm or null for l/2), "particle_mass_g"},
  "fill": "bridge" | "relief" | "solid",
- "edits": [{"type": "brush" | "drag" | "curve", ...}]}
+ "edits": [{"type": "brush" | "drag" | "curve", ...}],
+ "silhouette_mm"?: the depth of the model's silhouette relief, mm, or null (off; older
+                   files have no key)}
 
 The model is embedded (base64 of the original file) or referenced by a bundled
 example's name. Reading checks everything and raises InputError naming the problem.
@@ -22,6 +24,7 @@ import binascii
 import hashlib
 import json
 
+from chainfold.planner import ranges
 from chainfold.planner.display.adjust import Adjust
 from chainfold.planner.display.design import Design, Model
 from chainfold.planner.display.edits import BrushStroke, CurveDrag, CurveOverride
@@ -130,6 +133,7 @@ def project_to_dict(design: Design, embed_model: bool = True) -> dict:
         },
         "fill": str(design.fill),
         "edits": [_edit_to_dict(e) for e in design.edits],
+        "silhouette_mm": design.silhouette,
     }
 
 
@@ -183,7 +187,21 @@ def project_from_dict(data) -> Design:
         settings=settings,
         fill=fill,
         edits=edits,
+        silhouette=_silhouette(data.get("silhouette_mm"), settings),
     )
+
+
+def _silhouette(value, settings: DisplaySettings) -> float | None:
+    """The silhouette depth of a project (mm; null or absent: off), in its range."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise InputError(f"project: 'silhouette_mm' must be null or a number, got {value!r}")
+    limit = ranges.silhouette_depth(settings.particles_per_chain, settings.edge_length)
+    try:
+        return limit.check(value)
+    except InputError as error:
+        raise InputError(f"project: {error}") from None
 
 
 def project_from_bytes(content: bytes) -> Design:

@@ -70,7 +70,13 @@ class MeshPipeline:
         if design.model is None:
             return None
         # Model and Placement compare (and hash) by identity; the key keeps them alive.
-        key = (design.model, design.placement, design.adjust, _geometry_key(design.settings))
+        key = (
+            design.model,
+            design.placement,
+            design.adjust,
+            _geometry_key(design.settings),
+            design.silhouette,
+        )
         if design.placement.fit == "budget":
             key += (design.settings.particles_per_chain, design.fill)
         return self._cached(
@@ -82,6 +88,7 @@ class MeshPipeline:
                 design.settings,
                 design.adjust,
                 fill=design.fill,
+                silhouette=design.silhouette,
             ),
         )
 
@@ -91,7 +98,14 @@ class MeshPipeline:
         placed = self.placed_model(design)
         if placed is None:
             return wall_curves(settings)
-        key = (design.model, design.placement, design.adjust, _geometry_key(settings), design.fill)
+        key = (
+            design.model,
+            design.placement,
+            design.adjust,
+            _geometry_key(settings),
+            design.fill,
+            design.silhouette,
+        )
         if design.placement.fit == "budget":
             key += (settings.particles_per_chain,)
         return self._cached(self._curves, key, lambda: placed_curves(placed, settings, design.fill))

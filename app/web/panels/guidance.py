@@ -119,6 +119,12 @@ _KINDS = {
         "The motor would pull {f:.1f} N, more than its {limit:g} N.",
         "Lower *Particle mass (g)* or *Particles per chain*.",
     ),
+    "low_relief": _Kind(
+        "The display stands out only {mm:.1f} mm ({ls:.1f} l) beyond straight chains: "
+        "hardly anything of the model shows (it is {depth:.1f} mm deep as placed).",
+        "Set *Silhouette depth (mm)* in the Model panel to {suggest:g} or more to raise its "
+        "outline off the wall, or turn the model (*Facing*) or move it onto the display.",
+    ),
 }
 
 

@@ -4,7 +4,8 @@ Loading runs in the upload callback (viser's thread pool) with a loading
 notification; a file that cannot be read gives a notification naming the problem
 and leaves the previous model and plan in place. Placement: up axis, facing side,
 a one-click turn between standing on and hanging from its flat face, fit (to the
-particle budget, to the display's size, or none), depth scale, plus an
+particle budget, to the display's size, or none), depth scale, a silhouette relief for
+a flat model (its outline raised off the wall by a depth), plus an
 offset / turn / scale adjustment that the gizmo on the model edits too (see
 ``placement_adjust`` and ``gizmo``, which adds its *Gizmo* choice to this panel's folder).
 An IFC model gets a checklist of its element classes and storeys (panels.ifc_checklist).
@@ -31,6 +32,7 @@ from chainfold.planner.files.formats import UNIT_SCALES
 from chainfold.planner.files.ifc import IfcOptions
 from chainfold.planner.files.models import example_names, read_example, read_model
 from chainfold.planner.limits import MODEL_BYTES
+from chainfold.planner.ranges import silhouette_depth
 
 __all__ = ["ModelPanel", "AUTO_UNITS", "UNIT_CHOICES"]
 
@@ -128,6 +130,15 @@ class ModelPanel:
                 1.0,
                 hint="Compress the model's depth (bas-relief): 1 keeps it, 0.3 flattens it",
             )
+            self.silhouette = gui.add_number(
+                "Silhouette depth (mm)",
+                0.0,
+                min=0.0,
+                step=5.0,
+                hint="0 = off. Plan the model's outline seen from the front raised this many "
+                "mm off the wall, instead of the model: for a flat model (a cut-out, a "
+                "plate) that shows nothing face-on",
+            )
             self.offset = gui.add_vector3(
                 "Offset (mm)",
                 (0.0, 0.0, 0.0),
@@ -179,6 +190,7 @@ class ModelPanel:
             self.scale,
         ):
             handle.on_update(self._placement_changed)
+        self.silhouette.on_update(self._silhouette_changed)
         self.reset.on_click(self._reset)
         self.show_model.on_update(lambda e: ctx.view.set_model_visible(self.show_model.value))
         self.show_curves.on_update(lambda e: ctx.view.set_curves_visible(self.show_curves.value))
@@ -332,6 +344,27 @@ class ModelPanel:
             return
         self.ctx.session.change(lambda d: d.with_placement(base, adjust))
 
+    def _silhouette_changed(self, event: viser.GuiEvent) -> None:
+        """A silhouette depth (mm, 0 = off) in its range (planner/ranges.py), else refused."""
+        if event.client is None:
+            return
+        try:
+            self.set_silhouette(float(self.silhouette.value))
+        except (InputError, TypeError, ValueError) as error:
+            self.ctx.notify(event.client, "Silhouette not changed", str(error), Tone.ERROR)
+            self.show_design(self.ctx.session.design)
+
+    def set_silhouette(self, depth: float) -> Design:
+        """Plan the model's silhouette relief of ``depth`` mm (0 = off); InputError outside
+        its range (the Summary's offer calls this too)."""
+        design = self.ctx.session.design
+        if depth != 0:
+            s = design.settings
+            depth = silhouette_depth(s.particles_per_chain, s.edge_length).check(depth)
+        design = self.ctx.session.change(lambda d: d.with_silhouette(depth or None))
+        self.show_design(design)
+        return design
+
     def _color_by_changed(self, event: viser.GuiEvent) -> None:
         self.ctx.view.options.color_by = str(self.color_by.value)
         result = self.ctx.session.result
@@ -353,3 +386,4 @@ class ModelPanel:
         show(self.offset, tuple(float(v) for v in design.adjust.offset))
         show(self.rotation, tuple(float(v) for v in design.adjust.rotation_deg))
         show(self.scale, float(design.adjust.scale))
+        show(self.silhouette, float(design.silhouette or 0.0))

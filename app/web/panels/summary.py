@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
-from chainfold.app.web.context import AppContext
+from chainfold.app.web.context import AppContext, Tone
 from chainfold.app.web.design.session import PlanResult
 from chainfold.app.web.panels.guidance import advice_markdown, advise
 from chainfold.app.web.panels.replan_progress import ReplanProgress
-from chainfold.app.web.panels.summary_text import summary_markdown
+from chainfold.app.web.panels.summary_text import low_relief, summary_markdown
 from chainfold.planner.display.summary import all_warnings
+from chainfold.planner.errors import InputError
+from chainfold.planner.ranges import silhouette_depth
 
 __all__ = ["SummaryPanel"]
 
@@ -18,10 +20,18 @@ class SummaryPanel:
         gui = ctx.server.gui
         with gui.add_folder("Summary"):
             self.text = gui.add_markdown("Planning...")
+            self.raise_silhouette = gui.add_button(
+                "Raise its silhouette",
+                hint="The model is flat face-on and shows nothing: plan its outline raised "
+                "off the wall instead (the Model panel's Silhouette depth)",
+            )
             self.replan = ReplanProgress(gui)
             with gui.add_folder("Warnings", expand_by_default=False) as self.warnings_folder:
                 self.warnings = gui.add_markdown("")
         self.warnings_folder.visible = False
+        self.raise_silhouette.visible = False
+        self._suggested: float | None = None
+        self.raise_silhouette.on_click(self._raise)
         ctx.on_result(self.show)
         ctx.on_analysis(self.show)
 
@@ -42,6 +52,7 @@ class SummaryPanel:
         self.text.content = summary_markdown(
             self.ctx.design_name(result.design), result.plan, result.analysis
         )
+        self._offer(result)
         texts = list(all_warnings(result.plan))
         analysis = result.analysis
         if analysis is not None and not analysis.feasible:
@@ -52,3 +63,28 @@ class SummaryPanel:
             kinds = "1 kind" if len(advice) == 1 else f"{len(advice)} kinds"
             self.warnings_folder.label = f"Warnings: {kinds}, what to change (click)"
         self.warnings_folder.visible = bool(advice)
+
+    def _offer(self, result: PlanResult) -> None:
+        """Offer the silhouette relief the low-relief warning suggests (a model flat face-on)."""
+        warning = low_relief(result.plan)
+        fields = getattr(warning, "fields", {})
+        depth = fields.get("suggest") if fields.get("flat") else None
+        if fields.get("silhouette") is not None:
+            depth = None  # already on: the warning asks for more depth, the field sets it
+        self._suggested = depth
+        if depth is not None:
+            self.raise_silhouette.label = f"Raise its silhouette ({depth:g} mm)"
+        self.raise_silhouette.visible = depth is not None
+
+    def _raise(self, event) -> None:
+        depth = self._suggested
+        if depth is None or self.ctx.session.design.model is None:
+            return
+        s = self.ctx.session.design.settings
+        try:
+            silhouette_depth(s.particles_per_chain, s.edge_length).check(depth)
+        except InputError as error:
+            self.ctx.notify(event.client, "Silhouette not raised", str(error), Tone.ERROR)
+            return
+        self.ctx.session.change(lambda d: d.with_silhouette(depth))
+        self.ctx.design_replaced()  # the Model panel's Silhouette field shows it

@@ -2,19 +2,22 @@
 
 The figures come from the planner's summary (planner.display.summary.summarize), the
 same the CLI prints; this module only words them. It names the model file and says
-"N chains" (tests and users look for both), then particles, worst error, overflows,
-warnings, the worst chain, how the model was placed and the one fix (panels.fit_text),
-and the fold time and feasibility once the analysis is there.
+"N chains" (tests and users look for both), then the visible relief (and, when a model
+shows nothing, that it does and the silhouette relief that fixes it), particles, worst
+error, overflows, warnings, the worst chain, how the model was placed and the one fix
+(panels.fit_text), and the fold time and feasibility once the analysis is there.
 """
 
 from __future__ import annotations
 
 from chainfold.app.web.panels.fit_text import one_fix, placement_lines, worst_chain_line
-from chainfold.planner.display.summary import miss_rows, summarize
+from chainfold.planner.display.relief import Relief
+from chainfold.planner.display.summary import miss_rows, relief_text, summarize
 from chainfold.planner.mechanics.analysis import Analysis
+from chainfold.planner.notices import code_of
 from chainfold.planner.plan_model import DisplayPlan
 
-__all__ = ["summary_markdown"]
+__all__ = ["low_relief", "relief_lines", "summary_markdown"]
 
 
 def _duration(ms: float) -> str:
@@ -34,6 +37,31 @@ def _seen_lines(seen: tuple[int, ...]) -> list[str]:
         "front; their full outline overflows",
         "",
     ]
+
+
+def low_relief(plan: DisplayPlan):
+    """The plan's low-relief warning (a Notice, planner.display.relief), or None."""
+    warnings = plan.extra.get("warnings", []) if isinstance(plan.extra, dict) else []
+    return next((w for w in warnings if code_of(w) == "low_relief"), None)
+
+
+def relief_lines(relief: Relief | None, warning) -> list[str]:
+    """The visible relief, and when a model shows nothing, that it does and the fix."""
+    if relief is None:
+        return []
+    lines = [f"Visible relief: {relief_text(relief)}", ""]
+    if warning is not None:
+        suggest = warning.fields.get("suggest") if hasattr(warning, "fields") else None
+        what = "Nothing" if relief.stands_out_mm == 0 else "Hardly anything"
+        lines += [
+            f"**{what} of the model shows:** the display stands out only "
+            f"{relief.stands_out_mm:.1f} mm beyond straight chains (under 2 l). Set "
+            "*Silhouette depth (mm)* in the Model panel"
+            + (f" (e.g. {suggest:g})" if suggest else "")
+            + " to raise its outline off the wall, or turn the model (*Facing*).",
+            "",
+        ]
+    return lines
 
 
 def summary_markdown(
@@ -57,6 +85,7 @@ def summary_markdown(
         "",
         f"{s.chains} chains × {n} particles",
         "",
+        *relief_lines(s.relief, low_relief(plan)),
         f"Folded per chain: {s.folded_per_chain}",
         "",
         worst,
