@@ -101,19 +101,37 @@ def front_profile(polygons, heights: np.ndarray) -> np.ndarray:
     >>> front_profile([square], np.array([-1.0, -3.0])).tolist()
     [3.0, 0.0]
     """
+    heights = np.asarray(heights, dtype=np.float64)
     best = np.zeros(len(heights))
-    for polygon in polygons:
-        p = np.asarray(polygon, dtype=np.float64)
-        a, b = p, np.roll(p, -1, axis=0)
-        low, high = np.minimum(a[:, 1], b[:, 1]), np.maximum(a[:, 1], b[:, 1])
-        h = heights[:, None]
-        crosses = (h >= low) & (h <= high)  # (k, edges)
-        span = np.where(b[:, 1] != a[:, 1], b[:, 1] - a[:, 1], 1.0)
-        t = np.clip((h - a[:, 1]) / span, 0.0, 1.0)
-        sloped = a[:, 0] + t * (b[:, 0] - a[:, 0])
-        u = np.where(b[:, 1] != a[:, 1], sloped, np.maximum(a[:, 0], b[:, 0]))
-        u = np.where(crosses, u, -np.inf).max(axis=1)
-        best = np.maximum(best, u)
+    by_size: dict[int, list] = {}
+    for polygon in polygons:  # stacked per vertex count (triangles, quads): one numpy step each
+        if len(polygon):
+            by_size.setdefault(len(polygon), []).append(polygon)
+    if not by_size or not len(heights):
+        return best
+    edges = []
+    for group in by_size.values():
+        p = np.asarray(group, dtype=np.float64)  # (P, n, 2)
+        edges.append(np.stack([p, np.roll(p, -1, axis=1)], axis=2).reshape(-1, 2, 2))
+    e = np.concatenate(edges)  # every edge once: (E, 2 ends, 2)
+    (au, av), (bu, bv) = e[:, 0].T, e[:, 1].T
+    low, high = np.minimum(av, bv), np.maximum(av, bv)
+    # the heights each edge crosses, found by bisection in the sorted heights
+    order = np.argsort(heights)
+    sorted_h = heights[order]
+    first = np.searchsorted(sorted_h, low, side="left")
+    count = np.searchsorted(sorted_h, high, side="right") - first
+    if count.max(initial=0) <= 0:
+        return best
+    slot = first[:, None] + np.arange(count.max())  # (E, m) candidate sorted indices
+    hit = slot < (first + count)[:, None]
+    edge, slot = np.nonzero(hit)[0], slot[hit]
+    h = sorted_h[slot]
+    flat = bv[edge] == av[edge]
+    span = np.where(flat, 1.0, bv[edge] - av[edge])
+    t = np.clip((h - av[edge]) / span, 0.0, 1.0)
+    u = np.where(flat, np.maximum(au[edge], bu[edge]), au[edge] + t * (bu[edge] - au[edge]))
+    np.maximum.at(best, order[slot], u)
     return best
 
 
@@ -123,7 +141,10 @@ def display_surface(plan: DisplayPlan, step: float | None = None) -> Mesh:
     if not plan.chains:
         return Mesh(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64))
     step = 0.5 * plan.edge_length if step is None else step
-    lowest = min((float(np.min(p[:, 1])) for c in plan.chains for p in c.vertices), default=0.0)
+    lowest = min(
+        (float(np.concatenate(c.vertices)[:, 1].min()) for c in plan.chains if len(c.vertices)),
+        default=0.0,
+    )
     heights = np.arange(0.0, lowest - step, -step)
     if len(heights) < 2:
         heights = np.array([0.0, -step])

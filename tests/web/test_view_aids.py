@@ -9,7 +9,8 @@ from chainfold.app.web.design.pipeline import MeshPipeline
 from chainfold.app.web.scene import geometry as geo
 from chainfold.app.web.scene.camera import FILL, View, drawn_box, drawn_points, frame
 from chainfold.app.web.scene.labels import MAX_OVERFLOW_LABELS, plan_labels
-from chainfold.app.web.scene.legend import LEGEND, legend_html
+from chainfold.app.web.scene.legend import legend_html
+from chainfold.app.web.scene.palette import PALETTE
 from chainfold.planner.display.design import Design
 from chainfold.planner.display.placement import Placement
 from chainfold.planner.files.models import example_names, read_example
@@ -114,9 +115,10 @@ def test_labels_name_the_tails_and_the_overflows(building_plan):
 
 def test_the_legend_lists_every_colour_with_its_meaning():
     html = legend_html()
-    for color, _, text in LEGEND:
-        assert "rgb({},{},{})".format(*color) in html
-        assert text.split(":")[0] in html
+    for entry in PALETTE:
+        for color in entry.colors:
+            assert "rgb({},{},{})".format(*color) in html
+        assert entry.meaning.split(":")[0] in html
     for word in ("L fold", "R fold", "Tail", "Target curve", "Selected", "Lattice", "overflow"):
         assert word in html
     assert "Device state" in html

@@ -90,7 +90,8 @@ def blocked_chain_boxes(
 ) -> list[tuple[int, np.ndarray, np.ndarray]]:
     """(chain, centre (3,), size (3,)) in the display frame of each chain that cannot fold.
 
-    The box encloses the chain's particles in its plane X = x_j.
+    The box encloses the chain's drawn (folded) particles in its plane X = x_j; the
+    straight ones, which the scene does not draw, hang plumb below and are left out.
     """
     if analysis is None or plan.display is None:
         return []
@@ -99,7 +100,10 @@ def blocked_chain_boxes(
     for chain in plan.chains:
         if chain.index not in blocked or not chain.vertices:
             continue
-        uv = np.vstack([np.asarray(v, dtype=np.float64) for v in chain.vertices])
+        folded = [v for v, f in zip(chain.vertices, chain.folds, strict=True) if f != "S"]
+        if not folded:
+            continue
+        uv = np.vstack([np.asarray(v, dtype=np.float64) for v in folded])
         lo, hi = uv.min(axis=0), uv.max(axis=0)
         centre = np.array([chain.x, (lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2])
         size = np.array([plan.display.pitch * 0.8, hi[0] - lo[0], hi[1] - lo[1]])

@@ -12,9 +12,11 @@ from __future__ import annotations
 import numpy as np
 import viser
 
+from chainfold.app.web.scene import palette
+
 __all__ = ["BRUSH_COLOR", "BrushRing", "ring_segments"]
 
-BRUSH_COLOR = (200, 40, 160)
+BRUSH_COLOR = palette.color("brush")
 
 
 def ring_segments(x: float, u: float, v: float, radius: float, count: int = 64) -> np.ndarray:

@@ -1,11 +1,24 @@
-"""The camera: Front / Side / Fit views framed on what is drawn, and re-framing that respects
-a camera the user moved.
+"""The camera: Front / Side / Fit / Viewer views framed on what is drawn, and re-framing that
+respects a camera the user moved.
 
 ``frame(...)`` is pure: the camera pose that shows a box (the display and whatever
 hangs below it) as large as the canvas allows, in the part of the canvas the
 control panel does not cover (the panel floats over the canvas's right side). The
 display frame is docs/frames.md's: the wall is Y = 0, the viewer is at +Y, X runs
-to the viewer's left, Z is up.
+to the viewer's left, Z is up. viser's camera is a perspective one only, so the two
+front views use long lenses (``VIEW_FOV``):
+
+- Front puts the eye at the rail's height (``EYE_Z``), looking down at the display's
+  middle: the rail's plane Z = 0 then projects to one line of the image (the horizon),
+  and every point below the rail, however far it stands out from the wall, is drawn
+  below that line. (An eye below the rail, as before, lifts a relief near the rail
+  above it by its depth times the lens's slope: 40 mm of relief 13 mm above the rail
+  on the bundled building.)
+- Viewer is what a viewer standing back sees: the eye level with the middle of what
+  hangs, looking straight at the wall through a 1 degree lens (about 60 display
+  heights away), so the view is orthographic to within a pixel: a relief D deep at
+  the framing's top edge rises at most D tan(fov / 2) FILL = 0.008 D above where an
+  orthographic view puts it.
 
 ``CameraDirector`` applies a view to every browser. After a load or a display
 change it re-frames only the browsers whose user has not moved the camera since
@@ -34,6 +47,10 @@ __all__ = [
     "drawn_points",
     "frame",
     "VIEW_DIRECTIONS",
+    "VIEW_FOV",
+    "EYE_Z",
+    "clip_planes",
+    "project",
 ]
 
 
@@ -41,6 +58,7 @@ class View(StrEnum):
     FRONT = "front"
     SIDE = "side"
     FIT = "fit"
+    VIEWER = "viewer"
 
 
 #: From the box's centre towards the camera, per view (display frame).
@@ -48,7 +66,12 @@ VIEW_DIRECTIONS = {
     View.FRONT: np.array([0.0, 1.0, 0.0]),
     View.SIDE: np.array([-1.0, 0.0, 0.0]),  # from the viewer's right, chain 0's side
     View.FIT: np.array([-0.8, 1.0, 0.35]),  # in front, to the right and above
+    View.VIEWER: np.array([0.0, 1.0, 0.0]),
 }
+#: The lens (vertical field of view, rad) of a view; the others keep the browser's default.
+VIEW_FOV = {View.FRONT: np.deg2rad(10.0), View.VIEWER: np.deg2rad(1.0)}
+#: The eye's height (mm, Z) of a view that fixes it: Front looks from the rail's height.
+EYE_Z = {View.FRONT: 0.0}
 #: The control panel's width in CSS px (viser's "large" control width plus its margin).
 PANEL_PX = 400.0
 #: Share of the free canvas the framed box may fill (the rest is a margin).
@@ -72,6 +95,25 @@ def _corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
     return np.array([[(lo, hi)[i >> k & 1][k] for k in range(3)] for i in range(8)], float)
 
 
+def project(points, pose: Pose, fov: float, aspect: float) -> tuple[np.ndarray, np.ndarray]:
+    """Pinhole projection of (n, 3) points by a camera at ``pose``: (NDC (n, 2), depth (n,)).
+
+    NDC x runs to the image's right, y up, both in [-1, 1] on the canvas; depth is the
+    distance along the view direction (a point behind the eye has depth <= 0).
+    """
+    position, target = np.asarray(pose.position, float), np.asarray(pose.look_at, float)
+    forward = (target - position) / np.linalg.norm(target - position)
+    right = np.cross(forward, pose.up)
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    rel = np.asarray(points, float).reshape(-1, 3) - position
+    depth = rel @ forward
+    tan_v = np.tan(fov / 2)
+    safe = np.where(depth > 0, depth, np.nan)
+    ndc = np.stack([rel @ right / (safe * tan_v * aspect), rel @ up / (safe * tan_v)], axis=1)
+    return ndc, depth
+
+
 def frame(
     lo,
     hi,
@@ -88,36 +130,47 @@ def frame(
     covers, so the box is centred in the rest; points : (n, 3) optional, what must be
     in view (default the box's corners; the corners of what is drawn frame tighter
     than the box's, whose far corners can be empty). A degenerate box (a point) is
-    grown to 1 mm.
+    grown to 1 mm. Every point projects within ``FILL`` of the free area's half-size
+    (checked by ``project``); the distance is the smallest that holds them.
     """
+    view = View(view)
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
     lo, hi = np.minimum(lo, hi), np.maximum(lo, hi)
     grow = np.maximum(1.0 - (hi - lo), 0.0) / 2
     lo, hi = lo - grow, hi + grow
     centre = (lo + hi) / 2
-    w = VIEW_DIRECTIONS[View(view)]
+    w = VIEW_DIRECTIONS[view]
     w = w / np.linalg.norm(w)
     up = np.array([0.0, 0.0, 1.0])
     right = np.cross(-w, up)
     right /= np.linalg.norm(right)
-    cam_up = np.cross(right, -w)
     inside = _corners(lo, hi) if points is None else np.asarray(points, float).reshape(-1, 3)
-    rel = inside - centre
-    a, b, e = rel @ right, rel @ cam_up, rel @ w
-    tan_v = np.tan(fov / 2)
-    tan_h = tan_v * max(aspect, 1e-3)
+    tan_h = np.tan(fov / 2) * max(aspect, 1e-3)
     s = float(np.clip(panel_share, 0.0, 0.8))
     size = float(np.linalg.norm(hi - lo))
 
+    def pose_at(d: float) -> Pose:
+        # the box centre lands at NDC x = -s, the free area's centre
+        target = centre + right * (s * d * tan_h)
+        eye = target + w * d
+        if view not in EYE_Z:
+            return Pose(tuple(eye), tuple(target), tuple(up))
+        # the eye at a fixed height (within the box's), pitched to the middle of the
+        # points' elevations
+        eye[2] = np.clip(EYE_Z[view], lo[2], hi[2])
+        across = eye[1] - inside[:, 1]
+        rise = np.arctan2(inside[:, 2] - eye[2], np.maximum(across, 1e-9))
+        pitch = (rise.max() + rise.min()) / 2
+        reach = max(eye[1] - centre[1], 1.0) / np.cos(pitch)
+        look = eye + reach * np.array([0.0, -np.cos(pitch), np.sin(pitch)])
+        return Pose(tuple(eye), tuple(look), tuple(up))
+
     def fits(d: float) -> bool:
-        depth = d - e
+        ndc, depth = project(inside, pose_at(d), fov, max(aspect, 1e-3))
         if np.any(depth <= 0):
             return False
-        shift = s * d * tan_h  # the box centre lands at NDC x = -s, the free area's centre
-        x = (a - shift) / (depth * tan_h)
-        y = b / (depth * tan_v)
         half = (1.0 - s) * FILL  # the free area spans NDC x in [-1, 1 - 2 s]
-        return bool(np.all(np.abs(x + s) <= half) and np.all(np.abs(y) <= FILL))
+        return bool(np.all(np.abs(ndc[:, 0] + s) <= half) and np.all(np.abs(ndc[:, 1]) <= FILL))
 
     near, far = 0.0, max(size, 1.0)
     while not fits(far):
@@ -125,9 +178,18 @@ def frame(
     for _ in range(40):
         mid = (near + far) / 2
         near, far = (near, mid) if fits(mid) else (mid, far)
-    d = far
-    target = centre + right * (s * d * tan_h)
-    return Pose(tuple(target + w * d), tuple(target), tuple(up))
+    return pose_at(far)
+
+
+def clip_planes(pose: Pose, points, near_min: float, far_min: float) -> tuple[float, float]:
+    """(near, far) mm for a camera at ``pose`` showing (n, 3) ``points``: near a fiftieth of
+    the nearest point's depth (a long lens far away keeps its depth buffer fine), far three
+    times the farthest; never nearer than ``near_min`` or closer than ``far_min``."""
+    position, target = np.asarray(pose.position, float), np.asarray(pose.look_at, float)
+    forward = (target - position) / np.linalg.norm(target - position)
+    depth = (np.asarray(points, float).reshape(-1, 3) - position) @ forward
+    near = max(near_min, 0.02 * float(depth.min()))
+    return near, max(far_min, 3.0 * float(depth.max()), 2 * near)
 
 
 def drawn_points(plan: DisplayPlan | None, settings: DisplaySettings) -> np.ndarray:
@@ -189,6 +251,8 @@ class CameraDirector:
         self._moved: set[int] = set()
         self._following: float | None = None
         self._points: np.ndarray | None = None
+        #: () -> (n, 3) mm or None: more to frame in the Viewer view (set by the View panel)
+        self.viewer_points = None
         server.on_client_connect(self._connected)
 
     @property
@@ -256,28 +320,59 @@ class CameraDirector:
         keep_view: bool = False,
         box: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> None:
-        """Put ``client``'s camera on ``view`` of the drawn box (a view button)."""
+        """Put ``client``'s camera on ``view`` of the drawn box (a view button).
+
+        The Viewer view frames also ``viewer_points()`` (what the scene draws beside the
+        display in that view, e.g. the model); its lens and Front's are ``VIEW_FOV``'s."""
+        view = View(view)
         with self._lock:
             points = self._points if box is None else None
             box = box if box is not None else self._box
             if not keep_view:
-                self._view = View(view)
+                self._view = view
             self._moved.discard(client.client_id)
         if box is None:
             return
-        fov, aspect, share = np.deg2rad(50.0), 16 / 10, 0.0
+        extra = self.viewer_points() if view == View.VIEWER and self.viewer_points else None
+        if extra is not None and len(extra):
+            base = points if points is not None else _corners(*box)
+            points = np.concatenate([base, np.asarray(extra, float).reshape(-1, 3)])
+            box = (points.min(axis=0), points.max(axis=0))
+        initial = self._server.initial_camera
+        aspect, share = 16 / 10, 0.0
         try:
-            fov, aspect = float(client.camera.fov), float(client.camera.aspect)
+            aspect = float(client.camera.aspect)
             share = PANEL_PX / max(float(client.camera.image_width), 1.0)
         except (AssertionError, ZeroDivisionError):
             pass  # no camera report yet: the defaults
-        self.place(client, frame(box[0], box[1], view, fov, aspect, share, points))
+        fov = float(VIEW_FOV.get(view, initial.fov))
+        pose = frame(box[0], box[1], view, fov, aspect, share, points)
+        shown = points if points is not None else _corners(*box)
+        size = float(np.linalg.norm(box[1] - box[0]))
+        near, far = clip_planes(
+            pose, shown, float(initial.near), max(float(initial.far), size * 50)
+        )
+        self.place(client, pose, fov, near, far)
 
-    def place(self, client: viser.ClientHandle, pose: Pose) -> None:
-        """Set ``client``'s camera to ``pose`` (remembered, so its echo is not a user move)."""
+    def place(
+        self,
+        client: viser.ClientHandle,
+        pose: Pose,
+        fov: float | None = None,
+        near: float | None = None,
+        far: float | None = None,
+    ) -> None:
+        """Set ``client``'s camera to ``pose`` (remembered, so its echo is not a user move),
+        and its lens and clipping planes when given."""
         with self._lock:
             self._placed[client.client_id] = (pose, time.monotonic())
         with client.atomic():
+            if fov is not None:
+                client.camera.fov = fov
+            if far is not None:
+                client.camera.far = far
+            if near is not None:
+                client.camera.near = near
             client.camera.up_direction = pose.up
             client.camera.position = pose.position
             client.camera.look_at = pose.look_at

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from chainfold.app.web.scene import palette
 from chainfold.planner.lattice.kinematics import forward
 from chainfold.planner.plan_model import DisplayPlan, DisplaySettings
 
@@ -26,12 +27,10 @@ __all__ = [
     "progress_text",
 ]
 
-#: sRGB colour of a known particle state (distinct from the plan's orange / blue).
-DEVICE_COLORS: dict[str, tuple[int, int, int]] = {
-    "L": (128, 64, 170),  # purple
-    "R": (28, 160, 128),  # teal
-    "S": (150, 150, 168),  # slate: straight
-}
+#: sRGB colour of a known particle state (scene/palette.py: apart from the plan's colours).
+DEVICE_COLORS: dict[str, tuple[int, int, int]] = dict(
+    zip("LRS", palette.colors("device"), strict=True)
+)
 
 #: The known copy of chain j sits at x_j + this fraction of the pitch.
 OFFSET_PITCHES = 0.3

@@ -8,13 +8,14 @@ fold animation. No viser here; ``scene_view`` sends what these functions return.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
+from chainfold.app.web.scene import palette
 from chainfold.planner.display.fidelity import chain_miss_mm
 from chainfold.planner.lattice.grid import Lattice
-from chainfold.planner.plan_model import ChainPlan, DisplaySettings
+from chainfold.planner.plan_model import ChainPlan, DisplayPlan, DisplaySettings
 
 __all__ = [
     "PARTICLE_COLORS",
@@ -22,6 +23,7 @@ __all__ = [
     "MISS_COLORS",
     "chain_colors",
     "chain_quads",
+    "drawn_plan",
     "curve_segments",
     "lattice_segments",
     "outline_segments",
@@ -33,16 +35,17 @@ __all__ = [
     "wall_and_rail",
 ]
 
-#: sRGB colour of a particle by (role, fold). Curve particles are saturated, the
-#: tail (folded below the display) is pale, spare (straight) particles are grey.
+#: sRGB colour of a particle by (role, fold), from the scene's palette (scene/palette.py).
+#: Curve particles are saturated, the tail (folded below the display) is pale, spare
+#: (straight) particles are grey.
 PARTICLE_COLORS: dict[tuple[str, str], tuple[int, int, int]] = {
-    ("curve", "L"): (232, 118, 36),
-    ("curve", "R"): (38, 110, 214),
-    ("tail", "L"): (243, 196, 158),
-    ("tail", "R"): (160, 190, 236),
-    ("spare", "S"): (196, 196, 196),
-    ("curve", "S"): (196, 196, 196),
-    ("tail", "S"): (196, 196, 196),
+    ("curve", "L"): palette.color("fold.L"),
+    ("curve", "R"): palette.color("fold.R"),
+    ("tail", "L"): palette.color("tail", 0),
+    ("tail", "R"): palette.color("tail", 1),
+    ("spare", "S"): palette.color("spare"),
+    ("curve", "S"): palette.color("spare"),
+    ("tail", "S"): palette.color("spare"),
 }
 
 
@@ -58,6 +61,25 @@ def to_display(x: float, uv: np.ndarray) -> np.ndarray:
 # Rows of a particle's vertices that make its quad: 'L' (A, B, B') -> [A, B, B', A],
 # 'R' (A, B, A') -> [A, B, B, A'], 'S' (A, B, B', A') as it is.
 _QUAD_ROWS = {"L": (0, 1, 2, 0), "R": (0, 1, 1, 2), "S": (0, 1, 2, 3)}
+
+
+def drawn_plan(plan: DisplayPlan, include_spare: bool = False) -> DisplayPlan:
+    """``plan`` with only the particles the scene draws: the straight (spare) ones left out
+    unless ``include_spare``, as ``chain_quads`` does (they hang plumb below the last fold)."""
+    if include_spare:
+        return plan
+    chains = []
+    for chain in plan.chains:
+        keep = [k for k, fold in enumerate(chain.folds) if fold != "S"]
+        chains.append(
+            replace(
+                chain,
+                folds=tuple(chain.folds[k] for k in keep),
+                roles=tuple(chain.roles[k] for k in keep),
+                vertices=tuple(chain.vertices[k] for k in keep),
+            )
+        )
+    return replace(plan, chains=tuple(chains))
 
 
 def chain_quads(chain: ChainPlan, include_spare: bool = True) -> tuple[np.ndarray, list[int]]:
@@ -77,11 +99,10 @@ def chain_quads(chain: ChainPlan, include_spare: bool = True) -> tuple[np.ndarra
 
 #: Colouring by miss (docs/app.md "Colours"): the curve particles of a chain that follows
 #: its section within l keep their fold colours; a chain that misses by more than l is
-#: amber, by more than 2 l red, an overflowing chain purple ('L' lighter, 'R' darker).
+#: yellow, by more than 2 l red, an overflowing chain charcoal ('L' lighter, 'R' darker).
 MISS_COLORS: dict[str, dict[str, tuple[int, int, int]]] = {
-    "off": {"L": (246, 190, 40), "R": (214, 150, 0)},
-    "far": {"L": (236, 70, 60), "R": (190, 30, 30)},
-    "overflow": {"L": (190, 90, 210), "R": (130, 40, 160)},
+    grade: {"L": palette.color(f"miss.{grade}", 0), "R": palette.color(f"miss.{grade}", 1)}
+    for grade in ("off", "far", "overflow")
 }
 
 

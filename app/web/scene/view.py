@@ -3,7 +3,8 @@
 Node names are stable and path-like, so re-adding one replaces it: ``/wall``,
 ``/rail``, ``/model``, ``/chains/07`` (one merged mesh per chain, coloured per
 particle), ``/rungs``, ``/curves``, ``/selection/...``, ``/device/07`` (the chain
-as the device knows it). Units are mm.
+as the device knows it), and in the Viewer camera's scene ``/viewer/surface`` (the
+display's surface, shaded) and ``/viewer/model`` (the model beside it). Units are mm.
 """
 
 from __future__ import annotations
@@ -15,19 +16,22 @@ import viser
 from viser import transforms as tf
 
 from chainfold.app.web.scene import geometry as geo
+from chainfold.app.web.scene import palette
 from chainfold.app.web.scene.glb import triangle_glb
+from chainfold.planner.display.display_mesh import display_surface
 from chainfold.planner.display.placement import transform_vertices as _apply
 from chainfold.planner.plan_model import DisplayPlan, DisplaySettings
 
-__all__ = ["SceneView", "ViewOptions"]
+__all__ = ["SceneView", "ViewOptions", "VIEWER_HIDES", "beside_shift"]
 
-RUNG_COLOR = (70, 70, 70)
-CURVE_COLOR = (20, 150, 60)
-SELECT_COLOR = (250, 200, 0)
-LATTICE_COLOR = (150, 150, 150)
-MODEL_COLOR = (185, 185, 200)
-WALL_COLOR = (236, 232, 224)
-RAIL_COLOR = (120, 120, 130)
+RUNG_COLOR = palette.color("rung")
+CURVE_COLOR = palette.color("curve")
+SELECT_COLOR = palette.color("select")
+LATTICE_COLOR = palette.color("lattice")
+MODEL_COLOR = palette.color("model")
+SURFACE_COLOR = palette.color("surface")
+WALL_COLOR = palette.color("wall")
+RAIL_COLOR = palette.color("rail")
 
 
 class ViewOptions:
@@ -40,6 +44,24 @@ class ViewOptions:
         self.rungs = True
         self.spare = False
         self.color_by = "miss"  # or "fold" (geometry.chain_colors)
+        self.viewer = False  # the Viewer camera's scene: the display's surface, shaded
+        self.beside = False  # and, in it, the model beside the display at the same scale
+
+
+#: What the Viewer scene hides: the planning aids, the model, the device's copy, the handles.
+VIEWER_HIDES = (
+    "/model",
+    "/chains",
+    "/rungs",
+    "/curves",
+    "/selection",
+    "/labels",
+    "/forces",
+    "/device",
+    "/brush",
+    "/handles",
+    "/gizmo",
+)
 
 
 class SceneView:
@@ -57,6 +79,9 @@ class SceneView:
         self._model_arrays: tuple | None = None
         self._model_centre = np.zeros(3)
         self._model_pose: tuple | None = None
+        self._model_sent: tuple | None = None  # (centred float32 vertices, faces) sent
+        self._plan: DisplayPlan | None = None
+        self._beside_sent: tuple | None = None
 
     # -- set-up ---------------------------------------------------------------
     def setup(self, settings: DisplaySettings) -> None:
@@ -119,7 +144,8 @@ class SceneView:
         with self._lock:
             if vertices is None or len(vertices) == 0:
                 self._scene.remove_by_name("/model")
-                self._model_arrays, self._model_pose = None, None
+                self._model_arrays, self._model_pose, self._model_sent = None, None, None
+                self._show_beside()
                 return
             pose = None if transform is None else _similarity(transform)
             with self._server.atomic():
@@ -136,26 +162,31 @@ class SceneView:
                 pose = (rotation, scale, scale * rotation @ self._model_centre + shift)
                 self._model_pose = pose
                 self._set_model_node(*pose)
+                self._show_beside()
 
     def _send_model(self, vertices, faces, arrays) -> None:
         """Send the mesh, centred on its bounding box centre; ``arrays`` is what it came from."""
         vertices = np.asarray(vertices, dtype=np.float64)
         centre = (vertices.min(axis=0) + vertices.max(axis=0)) / 2
+        sent = ((vertices - centre).astype(np.float32), np.asarray(faces, dtype=np.uint32))
         self._scene.add_mesh_simple(
             "/model",
-            vertices=(vertices - centre).astype(np.float32),
-            faces=np.asarray(faces, dtype=np.uint32),
+            vertices=sent[0],
+            faces=sent[1],
             color=MODEL_COLOR,
             opacity=self.options.model_opacity,
             side="double",
             cast_shadow=False,
             receive_shadow=False,
-            visible=self.options.model,
+            visible=self.options.model and not self.options.viewer,
         )
-        self._model_arrays, self._model_centre = arrays, centre
+        self._model_arrays, self._model_centre, self._model_sent = arrays, centre, sent
 
     def _set_model_node(self, rotation: np.ndarray, scale: float, position: np.ndarray) -> None:
-        node = self._scene.get_handle_by_name("/model")
+        self._set_node("/model", rotation, scale, position)
+
+    def _set_node(self, name: str, rotation: np.ndarray, scale: float, position) -> None:
+        node = self._scene.get_handle_by_name(name)
         if node is not None:
             node.position = tuple(float(v) for v in position)
             node.wxyz = tuple(float(v) for v in tf.SO3.from_matrix(rotation).wxyz)
@@ -165,19 +196,19 @@ class SceneView:
         self.options.model = visible
         node = self._scene.get_handle_by_name("/model")
         if node is not None:
-            node.visible = visible
+            node.visible = visible and not self.options.viewer
 
     def set_curves_visible(self, visible: bool) -> None:
         self.options.curves = visible
         node = self._scene.get_handle_by_name("/curves")
         if node is not None:
-            node.visible = visible
+            node.visible = visible and not self.options.viewer
 
     def set_rungs_visible(self, visible: bool) -> None:
         """Hide the planned rungs while the animation draws intermediate poses."""
         node = self._scene.get_handle_by_name("/rungs")
         if node is not None:
-            node.visible = visible and self.options.rungs
+            node.visible = visible and self.options.rungs and not self.options.viewer
 
     def show_plan(self, plan: DisplayPlan) -> None:
         """Every chain as one coloured mesh, all rungs as one line set, all curves as another."""
@@ -203,6 +234,10 @@ class SceneView:
             self._chain_names = names
             self._add_lines("/rungs", rungs, RUNG_COLOR, 1.2, self.options.rungs)
             self._add_lines("/curves", curves, CURVE_COLOR, 2.0, self.options.curves)
+            self._plan = plan
+            if self.options.viewer:
+                self._show_surface()
+                self.hide_for_viewer()
 
     def show_pose(self, index: int, x: float, quads: np.ndarray, colors: np.ndarray) -> None:
         """One chain in an intermediate pose (fold animation)."""
@@ -222,6 +257,8 @@ class SceneView:
             for stale in self._device_names - names:
                 self._scene.remove_by_name(stale)
             self._device_names = names
+            if self.options.viewer:
+                self.hide_for_viewer()
 
     def clear_device(self) -> None:
         with self._lock:
@@ -251,6 +288,8 @@ class SceneView:
         with self._lock, self._server.atomic():
             self._scene.remove_by_name("/selection")
             if plan is None or index is None or not (0 <= index < len(plan.chains)):
+                return
+            if self.options.viewer:  # drawn again when the Viewer scene ends
                 return
             chain = plan.chains[index]
             settings = plan.display
@@ -294,6 +333,112 @@ class SceneView:
             for name in ("/rungs", "/curves", "/selection"):
                 self._scene.remove_by_name(name)
 
+    # -- the Viewer camera's scene ------------------------------------------------
+    def set_viewer(self, on: bool) -> None:
+        """The scene a viewer sees (on) or the planning scene (off): the display's surface
+        (``planner.display.display_mesh.display_surface``) shaded in one colour, the wall and
+        the rail; the model, the particles' colours, the aids and the device's copy hidden."""
+        with self._lock, self._server.atomic():
+            self.options.viewer = bool(on)
+            if on:
+                self._show_surface()
+            else:
+                self._scene.remove_by_name("/viewer")
+                self._beside_sent = None
+            self.hide_for_viewer()
+            self._show_beside()
+
+    def set_beside(self, on: bool) -> None:
+        """Show the model beside the display in the Viewer scene (at the same mm scale)."""
+        with self._lock, self._server.atomic():
+            self.options.beside = bool(on)
+            self._show_beside()
+
+    def hide_for_viewer(self) -> None:
+        """Hide (Viewer scene) or show again every group of ``VIEWER_HIDES`` that exists;
+        called again after anything redraws one of them."""
+        hide = self.options.viewer
+        shown = {
+            "/model": self.options.model,
+            "/rungs": self.options.rungs,
+            "/curves": self.options.curves,
+        }
+        with self._lock:
+            for name in VIEWER_HIDES:
+                node = self._scene.get_handle_by_name(name)
+                if node is not None:
+                    node.visible = shown.get(name, True) and not hide
+
+    def viewer_points(self) -> np.ndarray | None:
+        """(n, 3) mm: what the Viewer camera must frame besides the display (the model's
+        copy's box corners when it is shown), or None."""
+        with self._lock:
+            box = self._beside_box()
+        if box is None:
+            return None
+        lo, hi = box
+        return np.array([[(lo, hi)[i >> k & 1][k] for k in range(3)] for i in range(8)], float)
+
+    def _show_surface(self) -> None:
+        plan = self._plan
+        if plan is None:
+            self._scene.remove_by_name("/viewer/surface")
+            return
+        mesh = display_surface(geo.drawn_plan(plan, self.options.spare))
+        if len(mesh.faces) == 0:
+            self._scene.remove_by_name("/viewer/surface")
+            return
+        self._scene.add_mesh_simple(
+            "/viewer/surface",
+            vertices=mesh.vertices.astype(np.float32),
+            faces=mesh.faces.astype(np.uint32),
+            color=SURFACE_COLOR,
+            side="double",
+            cast_shadow=False,
+            receive_shadow=False,
+        )
+
+    def _placed_model_box(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """(lo, hi) (3,) mm of the drawn model as placed (display frame), or None."""
+        sent, pose = self._model_sent, self._model_pose
+        if sent is None or pose is None:
+            return None
+        rotation, scale, position = pose
+        placed = scale * sent[0].astype(np.float64) @ rotation.T + position
+        return placed.min(axis=0), placed.max(axis=0)
+
+    def _beside_box(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """(lo, hi) (3,) mm of the model's copy beside the display, or None when not shown."""
+        if not (self.options.viewer and self.options.beside) or self._plan is None:
+            return None
+        box = self._placed_model_box()
+        if box is None:
+            return None
+        shift = np.array([beside_shift(self._plan, *box), 0.0, 0.0])
+        return box[0] + shift, box[1] + shift
+
+    def _show_beside(self) -> None:
+        box = self._beside_box()
+        if box is None:
+            self._scene.remove_by_name("/viewer/model")
+            self._beside_sent = None
+            return
+        sent = self._model_sent
+        if self._beside_sent is not sent:
+            self._scene.add_mesh_simple(
+                "/viewer/model",
+                vertices=sent[0],
+                faces=sent[1],
+                color=MODEL_COLOR,
+                side="double",
+                cast_shadow=False,
+                receive_shadow=False,
+            )
+            self._beside_sent = sent
+        rotation, scale, position = self._model_pose
+        shift = beside_shift(self._plan, *self._placed_model_box())
+        self._set_node("/viewer/model", rotation, scale, position + np.array([shift, 0.0, 0.0]))
+
     # -- helpers --------------------------------------------------------------
     def _add_chain_mesh(self, name, x, quads, colors) -> None:
         """Draw one chain's mesh: a new node, or new data for the node already there
@@ -319,8 +464,28 @@ class SceneView:
             color,
             thickness=width,
             thickness_units="screen",
-            visible=visible,
+            visible=visible and not self.options.viewer,
         )
+
+
+#: The gap between the display and the model's copy beside it: this share of the display's
+#: width, at least two pitches.
+BESIDE_GAP_SHARE = 0.1
+
+
+def beside_shift(plan: DisplayPlan, lo, hi) -> float:
+    """The X shift (mm) that puts a model with box [lo, hi] beside the display: on the
+    viewer's left (+X, docs/frames.md), a gap clear of the display's left edge, at the same
+    height and distance from the wall (a copy at the same scale, side by side)."""
+    settings = plan.display
+    if settings is not None:
+        edge, pitch, width = settings.width / 2, settings.pitch, settings.width
+    else:
+        xs = [c.x for c in plan.chains] or [0.0]
+        pitch = plan.edge_length
+        edge, width = max(xs) + pitch / 2, max(xs) - min(xs) + pitch
+    gap = max(BESIDE_GAP_SHARE * width, 2 * pitch)
+    return float(edge + gap - float(np.asarray(lo)[0]))
 
 
 def _similarity(transform) -> tuple[np.ndarray, float, np.ndarray] | None:
