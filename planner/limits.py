@@ -26,7 +26,10 @@ __all__ = [
     "CURVE_POINTS",
     "DISPLAY_CELLS",
     "DISPLAY_PARTICLES",
+    "IFC_BOOLEAN_TRIANGLES",
     "IFC_ITEMS",
+    "IFC_SWEEP_EDGES",
+    "IFC_TRIANGLES",
     "JSON_DEPTH",
     "LOAD_MEMORY",
     "LOAD_SECONDS",
@@ -150,6 +153,24 @@ SECTION_PAIRS = Limit("section_pairs", "crossings", 8_000_000, "face-plane cross
 #: milliseconds to seconds of tessellation).
 IFC_ITEMS = Limit("ifc_items", "items", 200_000, "IFC representation items per model")
 
+#: Triangles an IFC model's tessellation makes, estimated from its structure before the
+#: geometry iterator starts (planner/files/ifc_cost.py): a circle's segments grow with its
+#: radius, shared profiles and maps multiply; the model is refused past TRIANGLES anyway.
+IFC_TRIANGLES = Limit(
+    "ifc_triangles", "triangles", 5_000_000, "IFC triangles, estimated before tessellation"
+)
+
+#: Edges of the paths an IFC model's swept solids follow (swept disks, pipes, rebars): the
+#: OpenCascade kernel builds each in 6-10 ms on a 2-core machine, so 2,000 take 12-20 s.
+IFC_SWEEP_EDGES = Limit("ifc_sweep_edges", "path edges", 2_000, "IFC swept path edges")
+
+#: Operand triangles of an IFC model's boolean operations (boolean results and openings):
+#: the boolean kernel works through about 400,000 a second (5,000,000: about 12 s on a
+#: 2-core machine); a chain of k cuts grows with k^2.
+IFC_BOOLEAN_TRIANGLES = Limit(
+    "ifc_boolean_triangles", "operand triangles", 5_000_000, "IFC boolean operand triangles"
+)
+
 #: Memory a model reader may take in its child process, on top of what it starts with
 #: (planner/files/isolated.py), and the wall-clock time it may take.
 LOAD_MEMORY = Limit("load_memory", "bytes", 3e9, "memory to read a model")
@@ -173,6 +194,9 @@ ALL_LIMITS = (
     TRIANGLES,
     SECTION_PAIRS,
     IFC_ITEMS,
+    IFC_TRIANGLES,
+    IFC_SWEEP_EDGES,
+    IFC_BOOLEAN_TRIANGLES,
     MODEL_BYTES,
     UNPACKED_BYTES,
     LOAD_MEMORY,

@@ -25,6 +25,7 @@ import numpy as np
 
 from chainfold.planner import limits
 from chainfold.planner.errors import InputError
+from chainfold.planner.files.ifc_cost import check_tessellation, placed_items
 
 __all__ = ["DEFAULT_EXCLUDED", "IfcGeometry", "IfcOptions", "IfcReport", "Progress", "read_ifc"]
 
@@ -234,7 +235,9 @@ def read_ifc(
     )
     if not shown:
         raise InputError(f"{name}: nothing left to show ({report.describe()})")
-    limits.IFC_ITEMS.check(placed_items(shown), name, verb="places")  # before any tessellation
+    # before any tessellation: the items placed, then what tessellating them costs
+    limits.IFC_ITEMS.check(placed_items(shown), name, verb="places")
+    check_tessellation(shown, _unit_scale(model), name)
     if progress is not None:  # what the file holds, before the geometry takes its time
         progress(0.0, report.describe())
     vertices, faces = _geometry(ifcopenshell, model, shown, options, progress, name)
@@ -312,11 +315,20 @@ def _storeys(storeys: list, chosen: Sequence[str], name: str) -> set[int] | None
     return {by_name[s] for s in chosen}
 
 
-def _elevation(model) -> Callable:
-    """storey -> its elevation in metres (0 when the file gives none)."""
+def _unit_scale(model) -> float:
+    """Metres per unit of the file's lengths (1 when its units cannot be read)."""
     import ifcopenshell.util.unit
 
-    scale = ifcopenshell.util.unit.calculate_unit_scale(model)
+    try:
+        scale = float(ifcopenshell.util.unit.calculate_unit_scale(model))
+    except Exception:  # a file with broken units: its lengths are taken as metres
+        return 1.0
+    return scale if scale > 0 and scale < float("inf") else 1.0
+
+
+def _elevation(model) -> Callable:
+    """storey -> its elevation in metres (0 when the file gives none)."""
+    scale = _unit_scale(model)
     return lambda storey: round(float(storey.Elevation or 0.0) * scale, 6)
 
 
@@ -358,33 +370,3 @@ class _StoreyOf:
 def _short(error: BaseException) -> str:
     text = " ".join(str(error).split()) or type(error).__name__
     return text if len(text) <= 120 else text[:117] + "..."
-
-
-def placed_items(products) -> int:
-    """Representation items the products place once every mapped item is expanded: a mapped
-    item (IfcMappedItem) places its map's whole representation, whose items may be mapped
-    items again, so ten maps of ten, eight deep, place 10^8 items from a file of kilobytes.
-    Counted from the file's structure, memoised per map (linear in the file), before the
-    geometry iterator tessellates anything."""
-    per_map: dict[int, int] = {}
-
-    def items_of(item, path: frozenset) -> int:
-        if not item.is_a("IfcMappedItem"):
-            return 1
-        source = item.MappingSource
-        key = source.id()
-        if key in per_map:
-            return per_map[key]
-        if key in path:  # a map that maps itself places nothing more
-            return 0
-        rep = source.MappedRepresentation
-        total = sum(items_of(i, path | {key}) for i in (rep.Items if rep is not None else ()))
-        per_map[key] = total
-        return total
-
-    total = 0
-    for product in products:
-        shape = product.Representation
-        for representation in shape.Representations if shape is not None else ():
-            total += sum(items_of(i, frozenset()) for i in representation.Items or ())
-    return total

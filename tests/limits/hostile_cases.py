@@ -289,7 +289,24 @@ def build_cases(folder: Path) -> list[Case]:
                   "version": 1, "model": {"name": "x", "example": "../../etc/hostname"}}))],
              expect="refused"),
     ]  # fmt: skip
-    return cases
+    return cases + _ifc_tessellation_cases(f)
+
+
+def _ifc_tessellation_cases(f: Path) -> list[Case]:
+    """IFC files whose tessellation is huge (tests/limits/ifc_bombs.py; needs ifcopenshell)."""
+    try:
+        import ifc_bombs
+        import ifcopenshell  # noqa: F401
+    except ImportError:
+        return []
+    return [
+        Case("expansion", "IFC 1,000 circle profiles of 1,000 km",
+             ["plan", _write(f, "round.ifc", ifc_bombs.circles(1000, 1e6))], needle="triangles"),
+        Case("expansion", "IFC 100 swept disks along 99 edges",
+             ["plan", _write(f, "disks.ifc", ifc_bombs.swept_disks(100, 100))], needle="edges"),
+        Case("expansion", "IFC boolean chain 3,000 cuts deep",
+             ["plan", _write(f, "chain.ifc", ifc_bombs.boolean_chain(3000))], needle="boolean"),
+    ]  # fmt: skip
 
 
 @dataclass(frozen=True)
