@@ -41,6 +41,8 @@ __all__ = [
 LOW_RELIEF_EDGES = 2.0
 #: The "typical" front depth: this percentile over the display's face (robust to a spike).
 TYPICAL_PERCENTILE = 90.0
+#: Depths closer than this (mm) are the same: the plan file's rounding of a vertex.
+_SAME_MM = 1e-6
 #: Heights sampled per particle edge (the front is exact at each sampled height).
 _SAMPLES_PER_EDGE = 8
 
@@ -68,8 +70,10 @@ class Relief:
 
     @property
     def stands_out_mm(self) -> float:
-        """How far the front stands out beyond a straight chain (0 for a flat display)."""
-        return max(self.front_mm - self.straight_mm, 0.0)
+        """How far the front stands out beyond a straight chain (0 for a flat display; a
+        difference below the plan file's micrometre rounding is none)."""
+        out = self.front_mm - self.straight_mm
+        return out if out > _SAME_MM else 0.0
 
     @property
     def low(self) -> bool:

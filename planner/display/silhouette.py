@@ -19,8 +19,6 @@ Y = 0 to Y = depth as a closed solid, which the chains then trace.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import shapely
 
@@ -28,7 +26,7 @@ from chainfold.planner.display.chain_memo import ChainMemo
 from chainfold.planner.display.placement import PlacementFrame, transform_vertices
 from chainfold.planner.errors import InputError
 
-__all__ = ["RaisedFrame", "outline", "raised", "raised_frame"]
+__all__ = ["outline", "raised", "raised_frame"]
 
 #: Projected faces smaller than this share of the largest are edge-on (no area to add).
 _EDGE_ON = 1e-12
@@ -113,32 +111,20 @@ def _triangles(shape, points: np.ndarray) -> np.ndarray:
     return index[cross != 0]
 
 
-@dataclass(frozen=True)
-class RaisedFrame(PlacementFrame):
-    """The placement frame of a silhouette relief (``raised_frame``): x and z are the turned
-    model's, y already the display's depth from the wall, which no scale changes. So the
-    fit (to size or to the particle budget) scales and moves the outline exactly as it
-    would the model, and the relief keeps its depth in mm."""
-
-    def matrix(self, placement, settings, relative_scale: float = 1.0) -> np.ndarray:
-        m = super().matrix(placement, settings, relative_scale).copy()
-        m[1] = (0.0, 1.0, 0.0, 0.0)
-        return m
-
-
 def raised_frame(loaded, frame: PlacementFrame, up: str, front: str, depth: float):
-    """(vertices (n, 3), faces (m, 3), RaisedFrame): the silhouette relief of a loaded model
-    turned by ``frame`` (its up and front ``up``, ``front``), in the coordinates the frame
-    places: its outline in the turned x and z, its depth 0 .. ``depth`` mm in y.
+    """(vertices (n, 3), faces (m, 3), PlacementFrame): the silhouette relief of a loaded
+    model turned by ``frame`` (its up and front ``up``, ``front``), in the turned frame's
+    coordinates: its outline in the turned x and z, its depth 0 .. ``depth`` in y, and the
+    frame that places it (no turn; the model's box across x and z, so it is scaled and
+    centred exactly as the model would be).
 
-    The frame's box is the model's across (x, z), so the relief is placed where the model
-    would be; the outline is found once per model and turn (the depth scale, which only
-    multiplies y, does not change it)."""
+    The outline is found once per model and turn (the depth scale, which only multiplies
+    y, does not change it)."""
     shape = _OUTLINES.get(loaded, (up, front), lambda: _turned_outline(loaded, frame))
     vertices, faces = raised(shape, depth)
     lower = np.array([frame.lower[0], 0.0, frame.lower[2]])
     upper = np.array([frame.upper[0], float(depth), frame.upper[2]])
-    return vertices, faces, RaisedFrame(np.eye(4), lower, upper)
+    return vertices, faces, PlacementFrame(np.eye(4), lower, upper)
 
 
 def _turned_outline(loaded, frame: PlacementFrame):

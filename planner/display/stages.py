@@ -14,7 +14,8 @@
 
 A silhouette depth (``place_model(silhouette=...)``) plans the model's outline raised off
 the wall instead of the model (planner.display.silhouette; docs/planning.md "Silhouette
-relief"): built in the display frame after the turn, placed and fitted like the model.
+relief"): built in the display frame after the turn, at the fit to width and height, then
+placed and fitted like a model.
 
 ``plan_design`` and ``plan_display`` are their composition; the app's pipeline is a
 cache around the same stages (app/web/design/pipeline.py).
@@ -53,6 +54,7 @@ from chainfold.planner.display.placement import (
     orientation,
     placement_frame,
     placement_transform,
+    size_fit,
     transform_vertices,
 )
 from chainfold.planner.display.regions import FillMode, chain_curve
@@ -204,11 +206,12 @@ def _budget_placed(loaded, original, placement, turn, settings, adjust, fill) ->
 
 def _silhouette_placed(loaded, placement, settings, adjust, fill, relative_scale, depth):
     """The silhouette relief of ``depth`` mm placed as the model would be (docs/planning.md
-    "Silhouette relief"): its outline is the model's seen from the front once turned (up,
-    front; or once placed by an explicit transform), raised from the wall to ``depth``;
-    the fit scales and moves the outline as it would the model and keeps the depth, so
-    the budget search fits the relief's own plans; the user's adjustment then moves,
-    turns and scales it like any model, about its own centre."""
+    "Silhouette relief"). Its outline is the model's seen from the front once turned (up,
+    front), raised ``depth`` mm off the wall at the fit to width and height (the budget
+    search's start; the model's own size for fit "none"); from there it is a model like
+    any other: the fit scales it uniformly, so the budget search's rule (a chain's K_j
+    grows with the scale) holds, and the user's adjustment moves, turns and scales it.
+    With an explicit transform the outline is the placed model's and ``depth`` is mm."""
     file_vertices = np.asarray(loaded.mesh.vertices, dtype=np.float64)
     faces = np.asarray(loaded.mesh.faces)
     if placement.transform is not None:
@@ -229,27 +232,27 @@ def _silhouette_placed(loaded, placement, settings, adjust, fill, relative_scale
     turn = orientation(loaded, placement)
     placement = replace(placement, up=turn.up, front=turn.front)
     frame = placement_frame(loaded, placement)
-    vertices, solid, raised_at = raised_frame(loaded, frame, turn.up, turn.front, depth)
+    start = size_fit(frame.upper - frame.lower, settings)[0] if placement.fit != "none" else 1.0
+    vertices, solid, at = raised_frame(loaded, frame, turn.up, turn.front, depth / start)
     relief = replace(loaded, mesh=trimesh.Trimesh(vertices, solid, process=False))
     if placement.fit == "budget" and relative_scale is None:
-        search = _BudgetSearch(relief, placement, raised_at, settings, fill)
+        search = _BudgetSearch(relief, placement, at, settings, fill)
         placed = search.run()
         if not placed.fit.fits and fill is not FillMode.RELIEF:
             placed = search.run_seen(placed.fit.shift_mm)
     else:
-        base = raised_at.matrix(placement, settings, relative_scale or 1.0)
+        base = at.matrix(placement, settings, relative_scale or 1.0)
         placed = PlacedModel(
             transform_vertices(vertices, base),
             solid,
             base,
-            raised_at.centre(base),
+            at.centre(base),
             fit_mode=placement.fit,
-            size_limit=raised_at.size_limit(settings),
+            size_limit=at.size_limit(settings),
         )
-    # the model's own placement at the same scale and shift: the relief's x and z rows,
-    # its depth scaled as they are and its back on the wall
+    # the model's own placement: the relief's scale and shift, its back on the wall
     model = placed.transform.copy()
-    model[1, 1], model[1, 3] = model[0, 0], -model[0, 0] * frame.lower[1]
+    model[1, 3] = -model[1, 1] * frame.lower[1]
     model = model @ frame.rotation
     placed = replace(placed, orientation=turn, silhouette=float(depth))
     if adjust is not None and not adjust.is_identity:
