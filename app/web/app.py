@@ -23,6 +23,7 @@ from chainfold.app.web.panels.device import DevicePanel
 from chainfold.app.web.panels.display import DisplayPanel
 from chainfold.app.web.panels.edit import EditPanel
 from chainfold.app.web.panels.files import FilesPanel
+from chainfold.app.web.panels.fixes import FixChecker, FixPanel
 from chainfold.app.web.panels.forces import ForcesPanel
 from chainfold.app.web.panels.help import HelpPanel
 from chainfold.app.web.panels.inspector import InspectorPanel
@@ -80,7 +81,10 @@ class WebApp:
         self.ctx.camera, self.ctx.labels = self.camera, self.labels
         self._framed: tuple | None = None
         self.server.gui.configure_theme(control_width="large")
+        # the fix check listens first, so a new plan reads "being checked" at once
+        self.fix_checker = FixChecker(self.ctx, self.pipeline)
         self.summary = SummaryPanel(self.ctx)
+        self.fixes = FixPanel(self.ctx, self.summary.folder, before=self.summary.warnings_folder)
         self.view_panel = ViewPanel(self.ctx, self.camera, self.labels)
         self.model_panel = ModelPanel(self.ctx)
         self.display_panel = DisplayPanel(self.ctx)
@@ -94,6 +98,7 @@ class WebApp:
         self.help_panel = HelpPanel(self.ctx)
         self.panels = [
             self.summary,
+            self.fixes,
             self.view_panel,
             self.model_panel,
             self.display_panel,
@@ -127,6 +132,7 @@ class WebApp:
         self.device_panel.close()
         self.gizmo.drags.stop()
         self.session.stop()
+        self.fix_checker.stop()
         with contextlib.redirect_stdout(sys.stderr):
             self.server.stop()
 

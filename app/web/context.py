@@ -50,6 +50,8 @@ class AppContext:
         self._design_listeners: list[Callable] = []
         self._selection_listeners: list[Callable[[int | None], None]] = []
         self._analysis_listeners: list[Callable[[PlanResult], None]] = []
+        self._fix_listeners: list[Callable[[PlanResult], None]] = []
+        self._fixes: tuple[int, object] | None = None  # (generation, FixCheck or True)
         self._imported: dict[int, tuple[object, str]] = {}
 
     # -- where a design came from ------------------------------------------------
@@ -89,6 +91,29 @@ class AppContext:
     def analysis_ready(self, result: PlanResult) -> None:
         for listener in self._analysis_listeners:
             listener(result)
+
+    def on_fixes(self, func: Callable[[PlanResult], None]) -> Callable[[PlanResult], None]:
+        """``func(result)`` when the fix check of a shown plan is done (panels.fixes)."""
+        self._fix_listeners.append(func)
+        return func
+
+    def checking_fixes(self, result: PlanResult) -> None:
+        """The fixes of ``result`` are being checked (``fixes_of`` says True until done)."""
+        with self._lock:
+            self._fixes = (result.generation, True)
+
+    def fixes_ready(self, result: PlanResult, check) -> None:
+        with self._lock:
+            self._fixes = (result.generation, check)
+        for listener in self._fix_listeners:
+            listener(result)
+
+    def fixes_of(self, result: PlanResult):
+        """The FixCheck of ``result`` (planner.display.fix_check), True while it runs, or
+        None (no checker, or a check of another plan)."""
+        with self._lock:
+            fixes = self._fixes
+        return fixes[1] if fixes is not None and fixes[0] == result.generation else None
 
     def on_design(self, func: Callable) -> Callable:
         self._design_listeners.append(func)

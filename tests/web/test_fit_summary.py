@@ -30,7 +30,8 @@ def test_the_summary_names_the_worst_chain_the_binding_limit_and_the_fix():
     worst = max(over, key=lambda c: c.curve_particles)
     assert f"Worst chain: {worst.index} overflows (needs {worst.curve_particles} of 60" in text
     assert "Fit size (100% of the size fit): particles bind" in text
-    assert "**Fix:** Fit: budget" in text
+    # the fix is offered only once a dry run checked it (panels.fixes), not in the summary
+    assert "**Fix:**" not in text and one_fix(size).startswith("Fit: budget")
     assert "Up +z:" in text and "Front" in text
     text = summary_markdown("head.ply", budget)
     assert "Fit budget" in text and "particles bind" in text

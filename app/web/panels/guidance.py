@@ -8,6 +8,11 @@ kind (``code``) and figures (``fields``). They are grouped by code, never by the
 wording; each kind is worded once here with the setting that changes it (the fields'
 names as the panels show them). A text of a kind the app does not word is shown as the
 planner wrote it, so a new planner warning is never lost.
+
+A kind whose fix names a setting is offered a fix only once a dry run has checked it
+(planner.display.fix_check): ``advice_markdown`` with the check words the fix with its
+figures ("Raise Particles per chain to 175: overflows 5 -> 0, front miss 66 -> 40 mm
+(checked)"), or says that no checked fix was found and what to try.
 """
 
 from __future__ import annotations
@@ -15,13 +20,18 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
+from chainfold.planner.display.fix_check import CHECKED_KINDS, Figures, FixCheck, KindCheck, Trial
+from chainfold.planner.display.summary import all_warnings
 from chainfold.planner.notices import code_of
-from chainfold.planner.plan_model import DisplaySettings
+from chainfold.planner.plan_model import DisplayPlan, DisplaySettings
 
 __all__ = [
     "Advice",
     "advise",
     "advice_markdown",
+    "checked_fix_text",
+    "kind_check_text",
+    "warning_texts",
     "slow_settings_caution",
     "model_size_line",
     "SLOW_PARTICLES",
@@ -35,11 +45,13 @@ SLOW_PARTICLES = 20_000
 
 @dataclass(frozen=True)
 class Advice:
-    """One kind of warning: what happened (plain words), what to change, which chains."""
+    """One kind of warning: what happened (plain words), what to change, which chains,
+    and its notice code (None for a text the app does not word)."""
 
     what: str
     fix: str
     chains: tuple[int, ...] = ()
+    code: str | None = None
 
 
 @dataclass(frozen=True)
@@ -175,15 +187,95 @@ def advise(texts: Iterable[str]) -> list[Advice]:
                 fields[f"{name}_max"] = f"{best:g}" if name == "k" else f"{best:.1f}"
         what = kind.what.format(**fields)
         what = what[0].upper() + what[1:]
-        out.append(Advice(what, kind.fix.format(**fields), chains))
+        out.append(Advice(what, kind.fix.format(**fields), chains, key))
     return out
 
 
-def advice_markdown(advice: Sequence[Advice], limit: int = 8) -> str:
-    """A Markdown list: what happened, then what to change."""
+def warning_texts(plan: DisplayPlan, analysis=None) -> list[str]:
+    """The warnings the guidance words: the plan's, then the fold analysis's problems when
+    the fold is not feasible (the Summary's list and the fix check use the same)."""
+    texts = list(all_warnings(plan))
+    if analysis is not None and not analysis.feasible:
+        texts += list(analysis.problems)
+    return texts
+
+
+#: What a fix of each kind counts (fix_check.Figures.count), in the figures' words.
+_COUNTED = {
+    "overflow": "overflows",
+    "dropped": "chains with parts left out",
+    "miss_thin": "chains missing a thin feature",
+    "miss_erased": "chains missing a feature",
+    "standoff": "standoff warnings",
+    "thread_force": "chains the straps cannot unlock",
+    "thread_strength": "chains over the thread's strength",
+    "power_time": "runs over the power-on limit",
+    "supply": "runs over the supply",
+    "motor_load": "motor overloads",
+}
+
+
+def _figure(kind: str, before: Figures, after: Figures, reason: str) -> str:
+    """One figure of a trial, before -> after: the one ``reason`` names."""
+    if reason == "overflows":
+        return f"overflows {before.overflows} → {after.overflows}"
+    if reason == "front_miss":
+        return f"front miss {before.front_miss_mm:.0f} → {after.front_miss_mm:.0f} mm"
+    if reason == "relief":
+        return f"relief {before.relief_mm:.0f} → {after.relief_mm:.0f} mm"
+    return f"{_COUNTED.get(kind, 'warnings')} {before.count} → {after.count}"
+
+
+def checked_fix_text(kind: str, before: Figures, trial: Trial) -> str:
+    """A fix that helps, with its figures: "Raise Particles per chain to 175: overflows
+    5 → 0, front miss 66 → 40 mm (checked)"."""
+    after = trial.after
+    figures = [_figure(kind, before, after, "count")]
+    if kind != "overflow" and after.overflows != before.overflows:
+        figures.append(_figure(kind, before, after, "overflows"))
+    figures.append(_figure(kind, before, after, "front_miss"))
+    return f"{trial.candidate.label}: {', '.join(figures)} (checked)"
+
+
+def _refused_text(kind: str, before: Figures, trial: Trial) -> str:
+    """Why a tried change is not offered: the figure it made worse, or the refusal."""
+    if trial.after is None:
+        return f"{trial.candidate.label}: {trial.error or 'refused'}"
+    return f"{trial.candidate.label}: {_figure(kind, before, trial.after, trial.reason)}"
+
+
+def kind_check_text(check: KindCheck, fallback: str) -> str:
+    """The checked fix of one kind in Markdown, or what was tried and ``fallback`` (the
+    unchecked advice) to try."""
+    fix = check.fix
+    if fix is not None:
+        return "**Fix:** " + checked_fix_text(check.kind, check.before, fix)
+    tried = [_refused_text(check.kind, check.before, t) for t in check.trials]
+    found = "no checked fix found" if check.complete else "no checked fix found in time"
+    text = f"**{found[0].upper()}{found[1:]}**"
+    if tried:
+        text += " (tried: " + "; ".join(tried) + ")"
+    return text + (f"; try: {fallback}" if fallback else "")
+
+
+def advice_markdown(
+    advice: Sequence[Advice], limit: int = 8, check: FixCheck | None | bool = None
+) -> str:
+    """A Markdown list: what happened, then what to change.
+
+    ``check``: the fix check of these warnings (planner.display.fix_check), True while it
+    runs; a kind it checked shows its checked fix or what to try instead. Without a check
+    (None) the advice is shown as it is."""
     lines = []
     for a in advice[:limit]:
-        lines.append(f"- {a.what}" + (f" **Change:** {a.fix}" if a.fix else ""))
+        checked = check is not None and a.code in CHECKED_KINDS
+        if checked and isinstance(check, FixCheck):
+            kind = check.of(a.code) or KindCheck(a.code, Figures(0, 0, 0.0))
+            lines.append(f"- {a.what} {kind_check_text(kind, a.fix)}")
+        elif checked:
+            lines.append(f"- {a.what} **Fix:** being checked by a dry run...")
+        else:
+            lines.append(f"- {a.what}" + (f" **Change:** {a.fix}" if a.fix else ""))
     if len(advice) > limit:
         lines.append(f"- ... and {len(advice) - limit} more kinds of warning")
     return "\n".join(lines)

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 from chainfold.app.web.context import AppContext, Tone
 from chainfold.app.web.design.session import PlanResult
-from chainfold.app.web.panels.guidance import advice_markdown, advise
+from chainfold.app.web.panels.guidance import advice_markdown, advise, warning_texts
 from chainfold.app.web.panels.replan_progress import ReplanProgress
 from chainfold.app.web.panels.summary_text import low_relief, summary_markdown
-from chainfold.planner.display.summary import all_warnings
 from chainfold.planner.errors import InputError
 from chainfold.planner.ranges import silhouette_depth
 
@@ -18,7 +17,7 @@ class SummaryPanel:
     def __init__(self, ctx: AppContext) -> None:
         self.ctx = ctx
         gui = ctx.server.gui
-        with gui.add_folder("Summary"):
+        with gui.add_folder("Summary") as self.folder:
             self.text = gui.add_markdown("Planning...")
             self.raise_silhouette = gui.add_button(
                 "Raise its silhouette",
@@ -34,6 +33,7 @@ class SummaryPanel:
         self.raise_silhouette.on_click(self._raise)
         ctx.on_result(self.show)
         ctx.on_analysis(self.show)
+        ctx.on_fixes(self.show)  # a kind's fix is shown once checked (panels.fixes)
 
     def busy(self, busy: bool) -> None:
         """Re-planning started (True) or the queue ran empty (False)."""
@@ -53,13 +53,9 @@ class SummaryPanel:
             self.ctx.design_name(result.design), result.plan, result.analysis
         )
         self._offer(result)
-        texts = list(all_warnings(result.plan))
-        analysis = result.analysis
-        if analysis is not None and not analysis.feasible:
-            texts += list(analysis.problems)
-        advice = advise(texts)
+        advice = advise(warning_texts(result.plan, result.analysis))
         if advice:
-            self.warnings.content = advice_markdown(advice)
+            self.warnings.content = advice_markdown(advice, check=self.ctx.fixes_of(result))
             kinds = "1 kind" if len(advice) == 1 else f"{len(advice)} kinds"
             self.warnings_folder.label = f"Warnings: {kinds}, what to change (click)"
         self.warnings_folder.visible = bool(advice)

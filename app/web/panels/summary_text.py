@@ -4,13 +4,14 @@ The figures come from the planner's summary (planner.display.summary.summarize),
 same the CLI prints; this module only words them. It names the model file and says
 "N chains" (tests and users look for both), then the visible relief (and, when a model
 shows nothing, that it does and the silhouette relief that fixes it), particles, worst
-error, overflows, warnings, the worst chain, how the model was placed and the one fix
-(panels.fit_text), and the fold time and feasibility once the analysis is there.
+error, overflows, warnings, the worst chain, how the model was placed (panels.fit_text),
+and the fold time and feasibility once the analysis is there. The fix is no line of it:
+it is offered below, once a dry run has checked it (panels.fixes).
 """
 
 from __future__ import annotations
 
-from chainfold.app.web.panels.fit_text import one_fix, placement_lines, worst_chain_line
+from chainfold.app.web.panels.fit_text import placement_lines, worst_chain_line
 from chainfold.planner.display.relief import Relief
 from chainfold.planner.display.summary import miss_rows, relief_text, summarize
 from chainfold.planner.mechanics.analysis import Analysis
@@ -99,9 +100,7 @@ def summary_markdown(
     ]
     for line in placement_lines(plan):
         lines += ["", line]
-    fix = one_fix(plan)
-    if fix:
-        lines += ["", f"**Fix:** {fix}"]
+    # the fix is offered below the summary once a dry run checked it (panels.fixes)
     if analysis is not None:
         if s.folded_per_chain == 0:
             lines += ["", "Nothing to fold: no chain fits its particles"]

@@ -1,0 +1,160 @@
+"""Checked fixes in the app: the fix of a warning is offered only after a dry run shows it
+helps (planner.display.fix_check), with its figures and an Apply button.
+
+``FixChecker`` runs the check in the background after the plan and its fold analysis are
+shown (never on viser's event loop): a coalescing worker (design.replanner) whose newest
+request wins, and whose running check stops at its next dry run once a newer design is
+asked for. Its dry runs plan with the app's own pipeline (the same caches, so Apply
+re-plans the checked design from them). ``FixPanel`` shows the result in the Summary:
+"Fix: Raise Particles per chain to 175: overflows 5 → 0, front miss 66 → 40 mm
+(checked)" and [Apply], or "No checked fix found; try: …".
+"""
+
+from __future__ import annotations
+
+import viser
+
+from chainfold.app.web.context import AppContext, Tone
+from chainfold.app.web.design.pipeline import MeshPipeline
+from chainfold.app.web.design.replanner import Replanner
+from chainfold.app.web.design.session import PlanResult
+from chainfold.app.web.panels.fit_text import one_fix
+from chainfold.app.web.panels.guidance import advise, checked_fix_text, warning_texts
+from chainfold.planner.display.fix_check import CHECKED_KINDS, Budget, FixCheck, checked_fixes
+from chainfold.planner.errors import InputError
+
+__all__ = ["FixChecker", "FixPanel", "SLOTS"]
+
+#: Checked fixes shown at once (one per kind of warning, in the guidance's order).
+SLOTS = 3
+
+
+class FixChecker:
+    """Checks the fixes of every shown plan in the background; ``ctx.fixes_ready`` tells
+    the panels. Create it before the panels that show fixes, so that a new plan reads
+    "being checked" from the first moment it is on screen."""
+
+    def __init__(self, ctx: AppContext, pipeline: MeshPipeline, budget: Budget | None = None):
+        self.ctx = ctx
+        self.pipeline = pipeline
+        self.budget = budget or Budget()
+        self.worker: Replanner[PlanResult, tuple] = Replanner(
+            self._check, self._publish, self._failed, name="chainfold-fix-check"
+        )
+        ctx.on_result(lambda result: ctx.checking_fixes(result))
+        ctx.on_analysis(self.worker.request)
+
+    def stop(self) -> None:
+        self.worker.stop()
+
+    def wait_idle(self, timeout: float | None = None) -> bool:
+        return self.worker.wait_idle(timeout)
+
+    def _stale(self, result: PlanResult) -> bool:
+        """A newer check or design waits, or the shown plan is no longer this one."""
+        session = self.ctx.session
+        shown = session.result
+        return (
+            self.worker.pending
+            or session.replanner.pending
+            or shown is None
+            or shown.generation != result.generation
+        )
+
+    def _check(self, result: PlanResult) -> tuple[PlanResult, FixCheck]:
+        check = checked_fixes(
+            result.design,
+            result.plan,
+            lambda design: self.pipeline.compute(design).plan,
+            self.budget,
+            notices=warning_texts(result.plan, result.analysis),
+            analyse=lambda plan: self.pipeline.analyse(plan).problems,
+            cancelled=lambda: self._stale(result),
+        )
+        return result, check
+
+    def _publish(self, done: tuple[PlanResult, FixCheck], generation: int) -> None:
+        result, check = done
+        if not check.cancelled and not self._stale(result):
+            self.ctx.fixes_ready(result, check)
+
+    def _failed(self, error: Exception, generation: int) -> None:
+        self.ctx.notify(None, "Could not check the fixes", str(error), Tone.ERROR)
+
+
+class FixPanel:
+    """The checked fixes in the Summary folder (``folder``), each with an Apply button."""
+
+    def __init__(self, ctx: AppContext, folder: viser.GuiFolderHandle, before=None) -> None:
+        self.ctx = ctx
+        gui = ctx.server.gui
+        order = (before.order - 0.5) if before is not None else None
+        with folder:
+            self.status = gui.add_markdown("", order=order)
+            self.slots = []
+            for k in range(SLOTS):
+                at = None if order is None else order + 0.01 * (2 * k + 1)
+                text = gui.add_markdown("", order=at)
+                button = gui.add_button(
+                    "Apply", color="green", order=None if at is None else at + 0.01
+                )
+                text.visible = button.visible = False
+                button.on_click(lambda event, k=k: self._apply(event, k))
+                self.slots.append((text, button))
+        self.status.visible = False
+        self._fixes: list = []  # (FixCheck, Trial) per shown slot
+        ctx.on_result(self._planned)
+        ctx.on_fixes(self.show)
+
+    def _planned(self, result: PlanResult) -> None:
+        """A new plan is on screen: its fixes are being checked."""
+        self._fixes = []
+        for text, button in self.slots:
+            text.visible = button.visible = False
+        kinds = {a.code for a in advise(warning_texts(result.plan))} & CHECKED_KINDS
+        self.status.content = "**Fix:** being checked by a dry run..."
+        self.status.visible = bool(kinds)
+
+    def show(self, result: PlanResult) -> None:
+        """The check of the shown plan is done: its fixes, or what to try."""
+        check = self.ctx.fixes_of(result)
+        if not isinstance(check, FixCheck):
+            return
+        fixes = [(check, k) for k in check.kinds if k.fix is not None][:SLOTS]
+        self._fixes = [(check, k.fix) for _, k in fixes]
+        for k, (text, button) in enumerate(self.slots):
+            if k < len(fixes):
+                kind = fixes[k][1]
+                text.content = "**Fix:** " + checked_fix_text(kind.kind, kind.before, kind.fix)
+                button.label = f"Apply: {kind.fix.candidate.label}"
+            text.visible = button.visible = k < len(fixes)
+        codes = {a.code for a in advise(warning_texts(result.plan, result.analysis))}
+        if fixes or not codes & CHECKED_KINDS:
+            self.status.visible = False
+            return
+        hint = one_fix(result.plan)
+        self.status.content = (
+            "**No checked fix found**"
+            + (f"; try: {hint}" if hint else "")
+            + (" (the Warnings say what each change did)")
+        )
+        self.status.visible = True
+
+    def _apply(self, event: viser.GuiEvent, k: int) -> None:
+        if k >= len(self._fixes):
+            return
+        check, trial = self._fixes[k]
+        session = self.ctx.session
+
+        def update(design):
+            if design != check.design:
+                raise InputError("the design changed since this fix was checked")
+            return trial.design
+
+        try:
+            session.change(update)
+        except InputError as error:
+            self.ctx.notify(event.client, "Fix not applied", str(error), Tone.ERROR)
+            return
+        self.ctx.design_replaced()
+        self.ctx.notify(event.client, "Fix applied", trial.candidate.label, Tone.SUCCESS)
