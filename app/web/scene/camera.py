@@ -11,19 +11,16 @@ front views use long lenses (``VIEW_FOV``):
 - Front puts the eye at the rail's height (``EYE_Z``), looking down at the display's
   middle: the rail's plane Z = 0 then projects to one line of the image (the horizon),
   and every point below the rail, however far it stands out from the wall, is drawn
-  below that line. (An eye below the rail, as before, lifts a relief near the rail
-  above it by its depth times the lens's slope: 40 mm of relief 13 mm above the rail
-  on the bundled building.)
+  below that line. (An eye below the rail lifts a relief near the rail above it by its
+  depth times the lens's slope: the bundled building's 105 mm relief rose 31 px above
+  the rail at 1400 x 900 with the browser's 75 degree lens, from the display's middle.)
+  The 20 degree lens keeps the display's bottom edge within 5 % of its top's width.
 - Viewer is what a viewer standing back sees: the eye level with the middle of what
-  hangs, looking straight at the wall through a 1 degree lens (about 60 display
+  hangs, looking straight at the wall through a 0.5 degree lens (about 130 framed
   heights away), so the view is orthographic to within a pixel: a relief D deep at
-  the framing's top edge rises at most D tan(fov / 2) FILL = 0.008 D above where an
-  orthographic view puts it.
-
-``CameraDirector`` applies a view to every browser. After a load or a display
-change it re-frames only the browsers whose user has not moved the camera since
-the app last placed it; a view button always applies (and hands the camera back
-to the app).
+  the framing's edge is drawn at most D tan(fov / 2) FILL = 0.004 D from where an
+  orthographic view puts it (under a pixel for a relief a third of the framed height
+  at 900 px; 0.2 px for the bundled building).
 """
 
 from __future__ import annotations
@@ -69,8 +66,9 @@ VIEW_DIRECTIONS = {
     View.VIEWER: np.array([0.0, 1.0, 0.0]),
 }
 #: The lens (vertical field of view, rad) of a view; the others keep the browser's default.
-VIEW_FOV = {View.FRONT: np.deg2rad(10.0), View.VIEWER: np.deg2rad(1.0)}
-#: The eye's height (mm, Z) of a view that fixes it: Front looks from the rail's height.
+VIEW_FOV = {View.FRONT: np.deg2rad(20.0), View.VIEWER: np.deg2rad(0.5)}
+#: The eye's height (mm, Z) of a view that fixes it: Front looks from the rail's height
+#: (or the framed box's nearest height, for a box that does not reach the rail).
 EYE_Z = {View.FRONT: 0.0}
 #: The control panel's width in CSS px (viser's "large" control width plus its margin).
 PANEL_PX = 400.0
