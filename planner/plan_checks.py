@@ -29,6 +29,7 @@ __all__ = [
     "checked_plan",
     "count_check",
     "geometry_problems",
+    "plan_from_bytes",
     "plan_problems",
     "read_checked_plan",
     "schema_problems",
@@ -226,6 +227,21 @@ def checked_plan(data, where: str, notes: list[str] | None = None) -> DisplayPla
 def read_checked_plan(path, notes: list[str] | None = None) -> DisplayPlan:
     """``checked_plan`` of the plan file at ``path`` (unreadable: InputError naming it)."""
     return checked_plan(read_json(path, "plan file", count_check), str(path), notes)
+
+
+def plan_from_bytes(content: bytes, where: str) -> DisplayPlan:
+    """``checked_plan`` of uploaded bytes, parsed in a child process (planner/files/isolated.py:
+    a server's event loop never parses a file); its value comes back as plain data."""
+    from chainfold.planner.files.isolated import run_isolated
+
+    return run_isolated(_parse_plan, content, where, name=where, reader="plan reader")
+
+
+def _parse_plan(content: bytes, where: str) -> DisplayPlan:
+    """In the plan reader's child: the checked plan of ``content``."""
+    from chainfold.planner.files.plumbing import parse_json
+
+    return checked_plan(parse_json(content, where, count_check), where)
 
 
 def _json_path(parts) -> str:

@@ -26,12 +26,12 @@ from chainfold.planner.display.regions import FillMode
 from chainfold.planner.display.stages import plan_design, plan_display
 from chainfold.planner.display.summary import placement_facts, summary_table
 from chainfold.planner.errors import InputError
-from chainfold.planner.files import UNIT_SCALES, read_json, read_json_as, write_plan
+from chainfold.planner.files import UNIT_SCALES, read_json, write_plan
 from chainfold.planner.files.ifc import DEFAULT_EXCLUDED, IfcOptions
 from chainfold.planner.files.isolated import load_mesh_isolated
 from chainfold.planner.files.plumbing import positive_limit
 from chainfold.planner.files.profiles import bundled_profiles_by_name
-from chainfold.planner.files.project import is_project, project_from_dict
+from chainfold.planner.files.project import is_project, read_project
 from chainfold.planner.mechanics.verdict import plan_verdicts
 from chainfold.planner.plan_model import DisplaySettings
 from chainfold.planner.ranges import silhouette_depth
@@ -274,19 +274,19 @@ def _settings(args: argparse.Namespace) -> DisplaySettings:
 
 
 def _read_project(path: Path) -> Design | None:
-    """The design of a project file, or None when ``path`` is not one (a model file)."""
+    """The design of a project file, or None when ``path`` is not one (a model file); the
+    file is parsed in a child process of its own (planner/files/isolated.py)."""
     if path.suffix.lower() != ".json":
         return None
-    return read_json_as(path, "project file", _project)
+    return read_project(path, check=_a_project)
 
 
-def _project(data) -> Design:
+def _a_project(data) -> None:
     if not is_project(data):
         found = data.get("format") if isinstance(data, dict) else None
         raise InputError(
             f"a .json file here must be a project saved by the app (its 'format' is {found!r})"
         )
-    return project_from_dict(data)
 
 
 def _override_display(design: Design, args: argparse.Namespace) -> Design:

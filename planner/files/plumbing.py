@@ -107,19 +107,23 @@ def json_depth(text: str | bytes) -> int:
 
 
 def json_objects(text: str | bytes) -> np.ndarray:
-    r"""(D + 1,) int: how many objects (``{``) open at each depth 1..D of JSON ``text``,
-    D its nesting depth (entry 0 is always 0). Read before parsing: a plan file's chains
-    are the objects at depth 3, its particles those at depth 5 (docs/plan-file.md), so a
-    file of too many can be refused before it is parsed.
+    r"""(D + 1,) int: how many objects (``{``) open at each depth 1..D of JSON ``text`` as
+    elements of an array (the top-level object counts at depth 1), D its nesting depth
+    (entry 0 is always 0). Read before parsing: a plan file's chains are the objects in an
+    array at depth 3, its particles those at depth 5 (docs/plan-file.md), so a file of too
+    many can be refused before it is parsed; an object that is a key's value (a plan's
+    ``relief.model_mm``) is no element and does not count.
 
-    One linear pass in numpy: a quote is escaped when an odd run of backslashes stands
-    right before it; the unescaped quotes open and close the strings, and brackets inside
-    strings do not count. (Outside strings a backslash is not JSON; the parser refuses it
-    afterwards.) About 0.1 s for a 37 MB plan file, and linear for any input, escaped
-    quotes included.
+    One linear pass in numpy (a radix sort of the brackets by depth included): a quote is
+    escaped when an odd run of backslashes stands right before it; the unescaped quotes open
+    and close the strings, and brackets inside strings do not count. (Outside strings a
+    backslash is not JSON; the parser refuses it afterwards.) About 0.15 s for a 9 MB plan
+    file, and linear for any input, escaped quotes included.
 
     >>> json_objects('{"chains": [{"particles": [{}, {}]}, {"x": "{{"}]}').tolist()
     [0, 1, 0, 2, 0, 2]
+    >>> json_objects('{"relief": {"model_mm": {}}, "chains": [{}]}').tolist()
+    [0, 1, 0, 1]
     >>> json_objects('7').tolist()
     [0]
     """
@@ -133,13 +137,27 @@ def json_objects(text: str | bytes) -> np.ndarray:
     run_before[1:] = np.where(backslash[:-1], index[:-1] - last_other[:-1], 0)
     quote = (marks == ord('"')) & (run_before % 2 == 0)
     outside = np.cumsum(quote) % 2 == 0  # after an even number of quotes: not in a string
-    opens = (marks == ord("{")) & outside
+    braces = (marks == ord("{")) & outside
+    opening = braces | ((marks == ord("[")) & outside)
     step = np.zeros(len(marks), dtype=np.int32)
-    step[opens | ((marks == ord("[")) & outside)] = 1
+    step[opening] = 1
     step[((marks == ord("]")) | (marks == ord("}"))) & outside] = -1
     depth = np.cumsum(step)
     deepest = int(depth.max(initial=0))
-    return np.bincount(depth[opens], minlength=deepest + 1)[: deepest + 1]
+    # each bracket's container: the last bracket opened one level up before it (any later
+    # one at that level would have had to close it first), found by one sorted search
+    where = np.flatnonzero(opening)
+    level = depth[where]
+    if deepest >= 2**15:  # far past any depth limit: every object counts (parse_json refuses)
+        return np.bincount(depth[braces], minlength=deepest + 1)[: deepest + 1]
+    order = np.argsort(level.astype(np.int16), kind="stable")  # by level, then position
+    key = level[order].astype(np.int64) * (len(marks) + 1) + where[order]
+    query = (level.astype(np.int64) - 1) * (len(marks) + 1) + where
+    container = order[np.maximum(np.searchsorted(key, query) - 1, 0)]
+    parent_is_array = marks[where[container]] == ord("[")
+    in_array = (level == 1) | ((level[container] == level - 1) & parent_is_array)
+    counted = braces[where] & in_array
+    return np.bincount(level[counted], minlength=deepest + 1)[: deepest + 1]
 
 
 def parse_json(text: str | bytes, where: str, objects=None):

@@ -23,6 +23,7 @@ import base64
 import binascii
 import hashlib
 import json
+from dataclasses import dataclass, field, replace
 
 from chainfold.planner import ranges
 from chainfold.planner.display.adjust import Adjust
@@ -32,14 +33,17 @@ from chainfold.planner.display.placement import Placement
 from chainfold.planner.display.regions import FillMode
 from chainfold.planner.errors import InputError
 from chainfold.planner.files.ifc import IfcOptions
+from chainfold.planner.files.isolated import run_isolated
 from chainfold.planner.files.models import example_names, read_example, read_model
 from chainfold.planner.files.plumbing import parse_json, read_json_as
 from chainfold.planner.plan_model import DisplaySettings
 
 __all__ = [
     "FORMAT",
+    "ModelSource",
     "project_from_bytes",
     "project_from_dict",
+    "project_parts",
     "project_to_bytes",
     "project_to_dict",
     "read_project",
@@ -141,7 +145,24 @@ def project_to_bytes(design: Design, embed_model: bool = True) -> bytes:
     return json.dumps(project_to_dict(design, embed_model), indent=1).encode("utf-8")
 
 
-def _model_from_dict(d) -> Model | None:
+@dataclass(frozen=True)
+class ModelSource:
+    """Where a project's model comes from, checked but not read: the embedded file's name,
+    bytes and IFC choice, or a bundled example's name (plain data, so that a child process
+    can hand it back: planner/files/isolated.py)."""
+
+    name: str
+    data: bytes | None = field(default=None, repr=False)
+    ifc: IfcOptions | None = None
+    example: str | None = None
+
+    def read(self) -> Model:
+        if self.data is not None:
+            return read_model(self.data, self.name, ifc=self.ifc)
+        return read_example(str(self.example))
+
+
+def _model_source(d) -> ModelSource | None:
     if d is None:
         return None
     if not isinstance(d, dict) or "name" not in d:
@@ -155,9 +176,9 @@ def _model_from_dict(d) -> Model | None:
         expected = d.get("sha256")
         if expected and hashlib.sha256(data).hexdigest() != expected:
             raise InputError(f"project: the embedded model {name} does not match its sha256")
-        return read_model(data, name, ifc=IfcOptions.from_dict(d.get("ifc")))
+        return ModelSource(name, data=data, ifc=IfcOptions.from_dict(d.get("ifc")))
     if "example" in d:
-        return read_example(str(d["example"]))
+        return ModelSource(name, example=str(d["example"]))
     raise InputError(
         f"project: the model {name} is neither embedded nor a bundled example; "
         "save the project with 'Embed model in project'"
@@ -165,6 +186,18 @@ def _model_from_dict(d) -> Model | None:
 
 
 def project_from_dict(data) -> Design:
+    """The design of a parsed project, its model read (in a child process of its own)."""
+    design, source = project_parts(data)
+    return _with_model(design, source)
+
+
+def _with_model(design: Design, source: ModelSource | None) -> Design:
+    return design if source is None else replace(design, model=source.read())
+
+
+def project_parts(data) -> tuple[Design, ModelSource | None]:
+    """The design of a parsed project without its model, and where the model comes from:
+    everything checked, nothing read (what the project reader's child hands back)."""
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise InputError(f"not a chainfold project (its 'format' must be {FORMAT!r})")
     if data.get("version") != VERSION:
@@ -180,8 +213,9 @@ def project_from_dict(data) -> Design:
     if not isinstance(edits_data, list):
         raise InputError("project: 'edits' must be a list")
     edits = tuple(_edit_from_dict(e, f"project edit {k}") for k, e in enumerate(edits_data))
-    return Design(
-        model=_model_from_dict(data.get("model")),
+    source = _model_source(data.get("model"))
+    design = Design(
+        model=None,
         placement=placement,
         adjust=adjust,
         settings=settings,
@@ -189,6 +223,7 @@ def project_from_dict(data) -> Design:
         edits=edits,
         silhouette=_silhouette(data.get("silhouette_mm"), settings),
     )
+    return design, source
 
 
 def _silhouette(value, settings: DisplaySettings) -> float | None:
@@ -205,13 +240,40 @@ def _silhouette(value, settings: DisplaySettings) -> float | None:
 
 
 def project_from_bytes(content: bytes) -> Design:
-    """A project from uploaded bytes (bounded: docs/limits.md)."""
-    return project_from_dict(parse_json(content, "project file"))
+    """A project from uploaded bytes (bounded: docs/limits.md), parsed in a child process
+    (planner/files/isolated.py: a server's event loop never parses a file), then its model
+    read in the model reader's."""
+    design, source = run_isolated(
+        _parse_project, content, name="project file", reader="project reader"
+    )
+    return _with_model(design, source)
 
 
-def read_project(path) -> Design:
-    """A project file from disk; InputError names the file and the first problem."""
-    return read_json_as(path, "project file", project_from_dict)
+def read_project(path, check=None) -> Design:
+    """A project file from disk, parsed in a child process as ``project_from_bytes``;
+    InputError names the file and the first problem. ``check(data)``, if given, is called
+    on the parsed JSON first (a caller's own refusal, e.g. of a plan given as a project);
+    it runs in the child, so it must be a module-level function."""
+    design, source = run_isolated(
+        _read_project_file, str(path), check, name=str(path), reader="project reader"
+    )
+    return _with_model(design, source)
+
+
+def _parse_project(content: bytes) -> tuple[Design, ModelSource | None]:
+    """In the project reader's child: the parsed, checked project's parts."""
+    return project_parts(parse_json(content, "project file"))
+
+
+def _read_project_file(path: str, check) -> tuple[Design, ModelSource | None]:
+    """In the project reader's child: the parts of the project in ``path``."""
+
+    def parts(data):
+        if check is not None:
+            check(data)
+        return project_parts(data)
+
+    return read_json_as(path, "project file", parts)
 
 
 def is_project(data) -> bool:

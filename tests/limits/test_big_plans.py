@@ -188,3 +188,15 @@ def test_too_many_chains_are_refused_before_the_text_is_parsed(plan_data, monkey
     text = json.dumps(dict(plan_data, chains=[dict(chain, particles=particles)]))
     with pytest.raises(limits.LimitError, match="chains list 100,001 particles"):
         parse_json(text, "upload", count_check)
+
+
+def test_only_the_chains_count_as_chains_before_parsing(plan_data):
+    """A plan's other objects at depth 3 (relief.model_mm, source.ifc) are no chains: a
+    plan at exactly the chain limit is not refused by its count before parsing."""
+    from chainfold.planner.files.plumbing import json_objects
+
+    data = dict(plan_data, source={"ifc": {"choice": {}}})
+    assert "relief" in data
+    counts = json_objects(json.dumps(data))
+    assert counts[3] == len(data["chains"]) == 8
+    assert counts[5] == sum(len(c["particles"]) for c in data["chains"])

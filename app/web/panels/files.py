@@ -20,10 +20,9 @@ from chainfold.planner.display.placement import Placement
 from chainfold.planner.errors import InputError
 from chainfold.planner.files import dumps_plan, plan_to_dict
 from chainfold.planner.files.display_files import display_mesh_bytes
-from chainfold.planner.files.plumbing import parse_json
 from chainfold.planner.files.project import project_from_bytes, project_to_bytes
 from chainfold.planner.limits import TEXT_BYTES
-from chainfold.planner.plan_checks import checked_plan, count_check
+from chainfold.planner.plan_checks import plan_from_bytes
 from chainfold.planner.plan_model import DisplayPlan, DisplaySettings
 
 __all__ = ["FilesPanel", "design_from_plan"]
@@ -115,9 +114,8 @@ class FilesPanel:
 
     def _import(self, event: viser.GuiEvent) -> None:
         name, content = take_upload(self.import_plan)
-        try:
-            data = parse_json(content, "plan file", count_check)
-            plan = checked_plan(data, "plan file")
+        try:  # parsed in a child process: the server serves everyone meanwhile
+            plan = plan_from_bytes(content, "plan file")
             design = design_from_plan(plan, self.ctx.session.design)
         except InputError as error:
             self._refuse(event.client, name, str(error))
@@ -140,7 +138,7 @@ class FilesPanel:
 
     def _open(self, event: viser.GuiEvent) -> None:
         name, content = take_upload(self.open)
-        try:
+        try:  # parsed in a child process, its model read in another
             design = project_from_bytes(content)
         except InputError as error:
             self._refuse(event.client, name, str(error))
