@@ -262,3 +262,31 @@ def test_on_the_real_planner_the_offered_figures_are_the_plans_own(head):
     for trial in kind.trials:
         if trial.after is not None:
             assert judge(before, trial.after, plan.edge_length) == (trial.helps, trial.reason)
+
+
+def test_the_reported_case_more_particles_as_told_is_refused():
+    """The reported kind of case on the bundled building: with the fit to the particle
+    budget and the model scaled up by hand, raising the particles to what the overflowing
+    chains need lets the fit grow the model again, and more chains overflow (20 -> 26 on
+    the development machine). The dry run refuses that change; what is offered helps."""
+    building = read_example("building")
+    settings = DisplaySettings(
+        chains=32, pitch=10.0, edge_length=15.0, particles_per_chain=80, height=500.0
+    )
+    design = Design(building, Placement(), Adjust(scale=1.5), settings, fill="solid")
+    plan = plan_design(design)
+    notices = all_warnings(plan)
+    before = figures("overflow", plan, notices)
+    need = max(c.curve_particles for c in plan.chains if c.status == "overflow")
+    (more,) = [c for c in candidates(design, plan, notices) if c.label.startswith("Raise")]
+    assert more.label == f"Raise Particles per chain to {need}"
+    told = plan_design(more.change(design))
+    after = figures("overflow", told, all_warnings(told))
+    assert after.overflows > before.overflows > 0
+    assert judge(before, after, plan.edge_length) == (False, "count")
+    check = checked_fixes(design, plan, plan_design, Budget(seconds=60, runs=8))
+    kind = check.of("overflow")
+    assert all(t.candidate.label != more.label or not t.helps for t in kind.trials)
+    if kind.fix is not None:
+        assert kind.fix.after.overflows < before.overflows
+        assert judge(before, kind.fix.after, plan.edge_length) == (True, "")

@@ -9,7 +9,13 @@ import time
 import pytest
 
 from chainfold.app.web.app import WebApp
-from chainfold.app.web.panels.guidance import advice_markdown, advise, kind_check_text
+from chainfold.app.web.panels.guidance import (
+    advice_markdown,
+    advise,
+    checked_fix_text,
+    fix_groups,
+    kind_check_text,
+)
 from chainfold.planner.display.design import Design
 from chainfold.planner.display.fix_check import Candidate, Figures, FixCheck, KindCheck, Trial
 from chainfold.planner.display.stages import plan_design
@@ -135,3 +141,20 @@ def test_a_fix_of_an_older_design_is_not_applied(app):
     app.session.undo()
     app.ctx.design_replaced()
     assert app.wait_idle(60)
+
+
+def test_kinds_fixed_by_the_same_change_are_one_fix():
+    lighter = Design(model=None, settings=DisplaySettings(particle_mass_g=0.5))
+    mass = Candidate("thread_force", "Lower Particle mass (g) to 0.5", lambda d: d, 1.0)
+    force = KindCheck(
+        "thread_force", Figures(24, 0, 3.0), (Trial(mass, lighter, Figures(0, 0, 3.0), True),)
+    )
+    strength = KindCheck(
+        "thread_strength", Figures(20, 0, 3.0), (Trial(mass, lighter, Figures(0, 0, 3.0), True),)
+    )
+    check = FixCheck(DESIGN, (force, strength), 1, 1.0)
+    ((first, also),) = fix_groups(check)
+    assert checked_fix_text(first.kind, first.before, first.fix, also) == (
+        "Lower Particle mass (g) to 0.5: chains the straps cannot unlock 24 → 0, chains over "
+        "the thread's strength 20 → 0, front miss 3 → 3 mm (checked)"
+    )

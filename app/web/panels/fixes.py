@@ -19,7 +19,12 @@ from chainfold.app.web.design.pipeline import MeshPipeline
 from chainfold.app.web.design.replanner import Replanner
 from chainfold.app.web.design.session import PlanResult
 from chainfold.app.web.panels.fit_text import one_fix
-from chainfold.app.web.panels.guidance import advise, checked_fix_text, warning_texts
+from chainfold.app.web.panels.guidance import (
+    advise,
+    checked_fix_text,
+    fix_groups,
+    warning_texts,
+)
 from chainfold.planner.display.fix_check import CHECKED_KINDS, Budget, FixCheck, checked_fixes
 from chainfold.planner.errors import InputError
 
@@ -27,6 +32,8 @@ __all__ = ["FixChecker", "FixPanel", "SLOTS"]
 
 #: Checked fixes shown at once (one per kind of warning, in the guidance's order).
 SLOTS = 3
+#: The longest change an Apply button names (a longer one: "Apply the fix above").
+LABEL = 36
 
 
 class FixChecker:
@@ -120,13 +127,15 @@ class FixPanel:
         check = self.ctx.fixes_of(result)
         if not isinstance(check, FixCheck):
             return
-        fixes = [(check, k) for k in check.kinds if k.fix is not None][:SLOTS]
-        self._fixes = [(check, k.fix) for _, k in fixes]
+        fixes = fix_groups(check)[:SLOTS]
+        self._fixes = [(check, group[0].fix) for group in fixes]
         for k, (text, button) in enumerate(self.slots):
             if k < len(fixes):
-                kind = fixes[k][1]
-                text.content = "**Fix:** " + checked_fix_text(kind.kind, kind.before, kind.fix)
-                button.label = f"Apply: {kind.fix.candidate.label}"
+                first, *also = fixes[k]
+                line = checked_fix_text(first.kind, first.before, first.fix, *also)
+                text.content = f"**Fix:** {line}"
+                label = first.fix.candidate.label
+                button.label = f"Apply: {label}" if len(label) <= LABEL else "Apply the fix above"
             text.visible = button.visible = k < len(fixes)
         codes = {a.code for a in advise(warning_texts(result.plan, result.analysis))}
         if fixes or not codes & CHECKED_KINDS:

@@ -30,6 +30,7 @@ __all__ = [
     "advise",
     "advice_markdown",
     "checked_fix_text",
+    "fix_groups",
     "kind_check_text",
     "warning_texts",
     "slow_settings_caution",
@@ -226,15 +227,32 @@ def _figure(kind: str, before: Figures, after: Figures, reason: str) -> str:
     return f"{_COUNTED.get(kind, 'warnings')} {before.count} → {after.count}"
 
 
-def checked_fix_text(kind: str, before: Figures, trial: Trial) -> str:
+def checked_fix_text(kind: str, before: Figures, trial: Trial, *also: KindCheck) -> str:
     """A fix that helps, with its figures: "Raise Particles per chain to 175: overflows
-    5 → 0, front miss 66 → 40 mm (checked)"."""
+    5 → 0, front miss 66 → 40 mm (checked)"; ``also``: other kinds the same change fixes
+    (their counts join the line)."""
     after = trial.after
     figures = [_figure(kind, before, after, "count")]
+    figures += [_figure(k.kind, k.before, k.fix.after, "count") for k in also]
     if kind != "overflow" and after.overflows != before.overflows:
         figures.append(_figure(kind, before, after, "overflows"))
     figures.append(_figure(kind, before, after, "front_miss"))
     return f"{trial.candidate.label}: {', '.join(figures)} (checked)"
+
+
+def fix_groups(check: FixCheck) -> list[list[KindCheck]]:
+    """The kinds with a checked fix, those whose fixes are the same change together (one
+    lighter particle for the straps and the thread), in the check's order."""
+    groups: list[list[KindCheck]] = []
+    for kind in check.kinds:
+        if kind.fix is None:
+            continue
+        same = next((g for g in groups if g[0].fix.design == kind.fix.design), None)
+        if same is None:
+            groups.append([kind])
+        else:
+            same.append(kind)
+    return groups
 
 
 def _refused_text(kind: str, before: Figures, trial: Trial) -> str:
