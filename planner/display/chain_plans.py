@@ -7,6 +7,9 @@ roles curve / tail / spare, and marks chains with K_j > N as overflow.
 
 from __future__ import annotations
 
+import hashlib
+import threading
+from collections import OrderedDict
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 
@@ -168,11 +171,55 @@ def parse_planner(value) -> str:
     return str(value)
 
 
+class _Shapes:
+    """The first ChainCurve met of every shape: its curve, region and section (by content).
+
+    The per-chain work of ``plan_chains`` (the closed region, the walked curve, the walk,
+    the figures) depends on a chain's shape and the display's settings alone, never on
+    its index or x, so chains of the same shape share it: the chains beside a model (the
+    wall curve alone) are planned once per display, and again not at all when a change of
+    pitch moves them. Bounded: the least recently met shapes are forgotten first.
+    """
+
+    def __init__(self, size: int = 1024) -> None:
+        self._first: OrderedDict[bytes, ChainCurve] = OrderedDict()
+        self._size = size
+        self._lock = threading.Lock()
+
+    def of(self, item: ChainCurve) -> ChainCurve:
+        """The first ChainCurve met with ``item``'s shape (``item`` itself when it is new)."""
+        key = _shape_key(item)
+        with self._lock:
+            first = self._first.setdefault(key, item)
+            self._first.move_to_end(key)
+            while len(self._first) > self._size:
+                self._first.popitem(last=False)
+            return first
+
+
+def _shape_key(item: ChainCurve) -> bytes:
+    """A digest of what a chain's planning depends on besides the settings: its curve,
+    region and section, exactly (shapes and bytes)."""
+    digest = hashlib.blake2b(digest_size=20)
+    for array in (item.curve, item.section):
+        if array is None:
+            digest.update(b"-")
+        else:
+            array = np.ascontiguousarray(array, dtype=np.float64)
+            digest.update(repr(array.shape).encode() + array.tobytes())
+    digest.update(b"-" if item.region is None else shapely.to_wkb(item.region))
+    return digest.digest()
+
+
+_SHAPES = _Shapes()
+
+
 def _seen(item: ChainCurve, edge_length: float):
     """The chain's region with its gaps closed (strips.seen_region), or None without one."""
     if item.region is None or item.region.is_empty:
         return None
-    return MEMO.get(item, ("seen", edge_length), lambda: seen_region(item.region, edge_length))
+    shape = _SHAPES.of(item)
+    return MEMO.get(shape, ("seen", edge_length), lambda: seen_region(shape.region, edge_length))
 
 
 def _planned_curve(item: ChainCurve, settings: DisplaySettings, planner: str, seen=None):
@@ -180,23 +227,28 @@ def _planned_curve(item: ChainCurve, settings: DisplaySettings, planner: str, se
     of the plannable region for "strip" (the true curve, with a warning, if that fails)."""
     if planner == "paper":
         return item.curve, ()
+    shape = _SHAPES.of(item)
     key = ("walked", planner, settings.edge_length, settings.height, settings.bracket_standoff)
-    return MEMO.get(item, key, lambda: _strip_curve(item, settings, seen))
+    curve, error = MEMO.get(shape, key, lambda: _strip_curve(shape, settings, seen))
+    if error is None:
+        return curve, ()
+    return curve, (
+        Notice(
+            "strip_fallback",
+            "chain {chain}: the strip planner could not regularise its region "
+            "({error}); planned by the paper's walk",
+            chain=item.index,
+            error=error,
+        ),
+    )
 
 
 def _strip_curve(item: ChainCurve, settings: DisplaySettings, seen):
+    """(the strip planner's curve, None), or (the true curve, why the strip planner failed)."""
     try:
-        return strip_curve(item.curve, item.region, settings, seen), ()
+        return strip_curve(item.curve, item.region, settings, seen), None
     except (ValueError, shapely.errors.GEOSException) as error:
-        return item.curve, (
-            Notice(
-                "strip_fallback",
-                "chain {chain}: the strip planner could not regularise its region "
-                "({error}); planned by the paper's walk",
-                chain=item.index,
-                error=str(error),
-            ),
-        )
+        return item.curve, str(error)
 
 
 def _extended_plan(
@@ -209,20 +261,27 @@ def _extended_plan(
     if curve.ndim != 2 or curve.shape[1] != 2 or len(curve) < 1:
         raise InputError(f"chain {item.index}: a curve is (M, 2) points, got shape {curve.shape}")
     curve, notes = _planned_curve(item, settings, planner, seen)
+    key = ("extended", planner, l, settings.height, settings.bracket_standoff, n)
+    try:
+        plan, k = MEMO.get(_SHAPES.of(item), key, lambda: _walk_extended(curve, l, n))
+    except PlanningError as error:
+        raise PlanningError(f"chain {item.index}: {error}") from None
+    return plan, k, notes
+
+
+def _walk_extended(curve: np.ndarray, l: float, n: int) -> tuple[CurvePlan, int]:
+    """(the plan of ``curve`` extended straight down far enough for n particles, K)."""
     length = (n + 2) * tol.EXTENSION_PER_PARTICLE * l
     for _ in range(4):
         points = np.vstack([curve, curve[-1] + (0.0, -length)])
-        try:
-            plan = plan_curve(points, l)
-        except PlanningError as error:
-            raise PlanningError(f"chain {item.index}: {error}") from None
+        plan = plan_curve(points, l)
         end_param = len(plan.points) - 2  # E, the curve's last point, in the cleaned points
         entered = plan.entry_param[: len(plan.folds)]
         k = int(np.count_nonzero(entered < end_param - tol.CROSSING_MERGE))
         if len(plan.folds) >= max(n, k):
-            return plan, k, notes
+            return plan, k
         length *= 2
-    raise PlanningError(f"chain {item.index}: the extended plan stays shorter than {n} particles")
+    raise PlanningError(f"the extended plan stays shorter than {n} particles")
 
 
 def _chain_plan(
@@ -249,14 +308,17 @@ def _chain_plan(
         covered = plan.cells[:k]
     pose = forward(folds, l, settings.start_point)
     key = ("figures", l, tuple(plan.lattice.origin), covered.tobytes())
+    shape = _SHAPES.of(item)
     figures = MEMO.get(
-        item, key, lambda: chain_fidelity(item.curve, covered, plan.lattice, item.region, seen)
+        shape, key, lambda: chain_fidelity(shape.curve, covered, plan.lattice, shape.region, seen)
     )
     follows = "section"
     if item.section is not None:  # planned on its seen region: the miss of the true section
         follows = "seen_region"
         true = MEMO.get(
-            item, key + ("section",), lambda: chain_fidelity(item.section, covered, plan.lattice)
+            shape,
+            key + ("section",),
+            lambda: chain_fidelity(shape.section, covered, plan.lattice),
         )
         figures = replace(figures, curve_miss_mm=true.curve_miss_mm, worst_point=true.worst_point)
     if status == "overflow":

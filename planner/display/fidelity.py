@@ -79,10 +79,16 @@ def chain_fidelity(curve, cells, lattice: Lattice, region=None, seen=None) -> Ch
     """
     curve = np.asarray(curve, dtype=np.float64).reshape(-1, 2)
     cells = np.asarray(cells, dtype=np.int64).reshape(-1, 3)
-    l = lattice.edge_length
     measure = _CellDistance(cells, lattice)
-    samples = sample_polyline(curve, tol.ERROR_SAMPLE * l)
-    away = measure.outside(samples)  # only these can miss
+    samples = sample_polyline(curve, tol.ERROR_SAMPLE * lattice.edge_length)
+    away = np.flatnonzero(~measure.inside(samples))  # only these can miss
+    return _figures(curve, measure, region, seen, samples, away)
+
+
+def _figures(curve, measure, region, seen, samples, away) -> ChainFidelity:
+    """One chain's figures, given its curve samples and which of them lie in no cell."""
+    cells, lattice = measure.cells, measure.lattice
+    l = lattice.edge_length
     outside_cells = np.zeros(len(samples), dtype=bool)
     outside_cells[away] = True
     curve_miss, worst = measure.largest(samples, outside_cells, known_outside=True)
@@ -130,51 +136,103 @@ def _thick_miss(seen, samples: np.ndarray, away: np.ndarray, measure, worst: int
 _BLOCKS = (1024, 64, 8, 1)
 
 
+class _CellSet:
+    """Which points lie in one of a chain's cells.
+
+    A point lies in the cell (a, b, c) of the floors of its lattice coordinates
+    (``Lattice.cell_of``). The cells are marked in a table indexed by (a, b, c - a - b)
+    over their box, so the test is one look-up per point, without sorting; cells whose
+    box is much larger than they are (a long diagonal chain) are found among their sorted
+    keys instead.
+    """
+
+    def __init__(self, cells: np.ndarray, lattice: Lattice) -> None:
+        self.lattice = lattice
+        self.low = cells[:, :2].min(axis=0)
+        self.size = cells[:, :2].max(axis=0) - self.low + 1
+        entries = int(self.size.prod()) * 2
+        self.keys = self.table = None
+        if entries > max(_TABLE_MIN, _TABLE_PER_CELL * len(cells)):
+            self.keys = np.unique(cell_keys(cells))
+            return
+        self.table = np.zeros(entries + 1, dtype=bool)  # the last entry: no cell
+        a, b = cells[:, 0] - self.low[0], cells[:, 1] - self.low[1]
+        self.table[(a * self.size[1] + b) * 2 + cells[:, 2] - cells[:, 0] - cells[:, 1]] = True
+
+    def contains(self, points: np.ndarray) -> np.ndarray:
+        """(n,) bool: whether each of the (n, 2) points lies in one of the cells."""
+        lattice = self.lattice
+        d = points - lattice.origin  # the arithmetic of Lattice.to_lattice and cell_of
+        j = -d[:, 1] / lattice.h
+        i = d[:, 0] / lattice.edge_length - j / 2
+        a, b, c = (np.floor(x).astype(np.int64) for x in (i, j, i + j))
+        if self.table is None:
+            return np.isin(cell_keys(np.stack([a, b, c], axis=1)), self.keys)
+        orient = c - a - b
+        a -= self.low[0]
+        b -= self.low[1]
+        index = (a * self.size[1] + b) * 2 + orient
+        index[(a < 0) | (a >= self.size[0]) | (b < 0) | (b >= self.size[1])] = -1
+        index[(orient < 0) | (orient > 1)] = -1
+        return self.table[index]
+
+
+#: A chain's table of cells is used while it holds at most this many entries, or this many
+#: per cell (else its sorted keys are searched).
+_TABLE_MIN, _TABLE_PER_CELL = 1 << 16, 64
+
+
 class _CellDistance:
     """Distances from points to the union of a chain's cells (0 inside one).
 
-    With no cells the chain is its bracket alone: distances are to S0.
+    With no cells the chain is its bracket alone: distances are to S0. The tree of the
+    cells is built when a distance is first asked for.
     """
 
     def __init__(self, cells: np.ndarray, lattice: Lattice) -> None:
         self.cells, self.lattice = cells, lattice
-        self.keys = cell_keys(cells)
-        self.tree = (
-            shapely.STRtree(shapely.polygons(lattice.cell_vertices(cells))) if len(cells) else None
-        )
+        self._tree = None
+        self._set = _CellSet(cells, lattice) if len(cells) else None
+
+    @property
+    def tree(self):
+        if self._tree is None and len(self.cells):
+            self._tree = shapely.STRtree(shapely.polygons(self.lattice.cell_vertices(self.cells)))
+        return self._tree
 
     def exact(self, points: np.ndarray) -> np.ndarray:
-        if self.tree is None:
+        if not len(self.cells):
             return np.linalg.norm(points - self.lattice.start, axis=1)
         query = shapely.points(points)
         return self.tree.query_nearest(query, return_distance=True, all_matches=False)[1]
 
-    def outside(self, points: np.ndarray) -> np.ndarray:
-        """Indices of the points that lie in none of the cells (all of them without cells)."""
-        if self.tree is None:
-            return np.arange(len(points))
-        return np.flatnonzero(~np.isin(cell_keys(self.lattice.cell_of(points)), self.keys))
+    def inside(self, points: np.ndarray) -> np.ndarray:
+        """(n,) bool: which points lie in one of the cells (none without cells)."""
+        if self._set is None:
+            return np.zeros(len(points), dtype=bool)
+        return self._set.contains(points)
 
     def largest(
         self, points: np.ndarray, mask: np.ndarray | None = None, known_outside: bool = False
     ) -> tuple[float, int]:
-        """(the largest distance over ``points[mask]``, the index of its point).
+        """(the largest distance over ``points[mask]``, the index of a point at which it is).
 
         Branch and bound over blocks of consecutive points outside the cells: distance
         is 1-Lipschitz, so a block's points are within its path length (along the
         points) of its first point's distance. Blocks of _BLOCKS[0] points are measured
         at their first point, and only blocks whose bound beats the best so far are split
-        into smaller ones and measured again, down to single points. ``known_outside``:
-        the points of ``mask`` are known to lie outside the cells (not tested again).
+        into smaller ones and measured again, down to single points (of equal largest
+        distances, the first measured wins). ``known_outside``: the points of ``mask``
+        are known to lie outside the cells (not tested again).
         """
         points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
         which = np.arange(len(points)) if mask is None else np.flatnonzero(mask)
         if len(which) == 0:
             return 0.0, 0
-        if self.tree is not None and not known_outside:
-            inside = np.isin(cell_keys(self.lattice.cell_of(points[which])), self.keys)
+        if len(self.cells) and not known_outside:
+            inside = self.inside(points[which])
             if inside.all():
-                return 0.0, int(which[0]) if len(which) else 0
+                return 0.0, int(which[0])
             which = which[~inside]
         step = np.concatenate([[0.0], np.linalg.norm(np.diff(points, axis=0), axis=1)])
         path = np.cumsum(step)[which]
@@ -205,9 +263,9 @@ def distances_to_cells(points, cells, lattice: Lattice) -> np.ndarray:
     points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
     measure = _CellDistance(np.asarray(cells, dtype=np.int64).reshape(-1, 3), lattice)
     out = np.zeros(len(points))
-    if measure.tree is None:
+    if not len(measure.cells):
         return measure.exact(points)
-    outside = np.flatnonzero(~np.isin(cell_keys(lattice.cell_of(points)), measure.keys))
+    outside = np.flatnonzero(~measure.inside(points))
     if len(outside):
         out[outside] = measure.exact(points[outside])
     return out
@@ -283,7 +341,8 @@ def _outside(cells, lattice: Lattice, region) -> float:
     """The largest distance of a cell's centroid outside ``region`` (0 when all are in)."""
     if len(cells) == 0:
         return 0.0
-    centroids = lattice.cell_vertices(cells).mean(axis=1)
+    corners = lattice.cell_vertices(cells)
+    centroids = (corners[:, 0] + corners[:, 1] + corners[:, 2]) / 3  # = mean(axis=1)
     shapely.prepare(region)
     out = ~shapely.contains_xy(region, centroids[:, 0], centroids[:, 1])
     if not out.any():

@@ -20,6 +20,7 @@ from chainfold.planner.lattice.grid import check_edge_length
 FULL_FOLD_DEG = 60.0
 
 _SIGN = {"L": 1.0, "R": -1.0, "S": 0.0}
+_KIND = {"L": 0, "R": 1, "S": 2}  # the rows contract_vertices takes per fold
 
 
 @dataclass(frozen=True)
@@ -41,17 +42,17 @@ class ChainPose:
     def contract_vertices(self) -> list[np.ndarray]:
         """The plan file's "vertices" per particle: (3, 2) for 'L'/'R', (4, 2) for 'S'.
 
-        'L': [A, B, B'], 'R': [A, B, A'], 'S': [A, B, B', A'] (docs/plan-file.md).
+        'L': [A, B, B'], 'R': [A, B, A'], 'S': [A, B, B', A'] (docs/plan-file.md). Each is
+        a row of one new array per kind (views, made by one gather per kind).
         """
-        out = []
-        for fold, quad in zip(self.folds, self.quads, strict=True):
-            if fold == "L":
-                out.append(quad[[0, 1, 2]])
-            elif fold == "R":
-                out.append(quad[[0, 1, 3]])
-            else:
-                out.append(quad.copy())
-        return out
+        kinds = np.array([_KIND[f] for f in self.folds], dtype=np.int64)
+        left, right, straight = (
+            self.quads[:, [0, 1, 2]],
+            self.quads[:, [0, 1, 3]],
+            self.quads.copy(),
+        )
+        rows = (left, right, straight)
+        return [rows[kind][k] for k, kind in enumerate(kinds.tolist())]
 
     def left_edges(self) -> np.ndarray:
         """(K, 2, 2) float: each particle's left flexible edge A -> A'."""

@@ -30,17 +30,29 @@ class ChainMetrics:
 
 
 def sample_polyline(curve, spacing: float) -> np.ndarray:
-    """(M, 2) polyline -> (n, 2) points at most ``spacing`` apart, vertices included."""
+    """(M, 2) polyline -> (n, 2) points at most ``spacing`` apart, vertices included.
+
+    Segment s of length L_s gives P_s = max(ceil(L_s / spacing), 1) points
+    curve[s] + (m / P_s) (curve[s + 1] - curve[s]), m = 0 .. P_s - 1; the last vertex ends.
+    """
     curve = np.asarray(curve, dtype=np.float64).reshape(-1, 2)
     if len(curve) < 2:
         return curve.copy()
     seg = np.diff(curve, axis=0)
-    length = np.linalg.norm(seg, axis=1)
+    length = np.sqrt(seg[:, 0] * seg[:, 0] + seg[:, 1] * seg[:, 1])
     pieces = np.maximum(np.ceil(length / spacing).astype(np.int64), 1)
-    owner = np.repeat(np.arange(len(seg)), pieces)
-    frac = (np.arange(pieces.sum()) - np.repeat(np.cumsum(pieces) - pieces, pieces)) / pieces[owner]
-    points = curve[owner] + seg[owner] * frac[:, None]
-    return np.vstack([points, curve[-1:]])
+    total = int(pieces.sum())
+    # m / P_s for every point, by columns (a gather of whole rows is several times slower)
+    frac = (np.arange(total) - np.repeat(np.cumsum(pieces) - pieces, pieces)) / np.repeat(
+        pieces, pieces
+    )
+    points = np.empty((total + 1, 2))
+    for axis in (0, 1):
+        points[:-1, axis] = (
+            np.repeat(curve[:-1, axis], pieces) + np.repeat(seg[:, axis], pieces) * frac
+        )
+    points[-1] = curve[-1]
+    return points
 
 
 def directed_hausdorff(curve, triangles, spacing: float | None = None) -> float:

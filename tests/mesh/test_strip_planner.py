@@ -256,6 +256,7 @@ def test_a_region_the_strip_planner_cannot_regularise_falls_back_to_the_paper_wa
     curves = chain_curves(mesh.vertices, mesh.faces, SETTINGS)
     paper = plan_chains(curves, SETTINGS, planner="paper")
     monkeypatch.setattr(chain_plans, "strip_curve", broken)
+    chain_plans.MEMO.clear()  # chains of these shapes may have been planned before
     fallback = plan_chains(curves, SETTINGS)
     for a, b in zip(paper.chains, fallback.chains, strict=True):
         assert a.folds == b.folds
