@@ -7,7 +7,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from .helpers import open_app, set_number, summary_text
+from .helpers import number_field, open_app, set_number, summary_text
 
 SHOTS = Path(__file__).resolve().parents[2] / "build" / "screenshots"
 
@@ -35,12 +35,16 @@ def test_an_overflowing_design_gets_a_checked_fix_and_apply_applies_it(server, p
     page.get_by_text(re.compile(r"^Warnings: \d+ kinds?, what to change")).first.click()
     page.get_by_text(re.compile(r"\(checked\)$")).nth(1).wait_for()  # its kind's line too
     page.get_by_text("chains ×").first.scroll_into_view_if_needed()
+    page.evaluate(  # the picture without the notifications (they close by themselves)
+        "document.querySelectorAll('.mantine-Notification-root')"
+        ".forEach(e => { e.style.visibility = 'hidden'; })"
+    )
     page.screenshot(path=str(SHOTS / "checked-fix.png"))
     button.click()
     page.get_by_text("Overflows: 0").first.wait_for(timeout=60_000)
     particles = re.search(r"Raise Particles per chain to (\d+)", label)
     if particles:
-        field = page.get_by_label("Particles per chain", exact=True)
+        field = number_field(page, "Particles per chain")
         assert field.input_value() == particles.group(1)
     assert not page.get_by_role("button", name=f"Apply: {label}").is_visible()
     page.screenshot(path=str(SHOTS / "checked-fix-applied.png"))
