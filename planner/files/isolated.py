@@ -48,11 +48,13 @@ __all__ = ["load_mesh_isolated", "run_isolated"]
 #: How often the parent looks at the child while it waits (s).
 POLL_S = 0.05
 
-#: What the fork server imports once, so that its children start with the readers loaded.
+#: What the fork server imports once, so that its children start with the readers loaded
+#: (jsonschema, which the plan checks import when they run, alone took a child 0.18 s).
 PRELOAD = [
     "chainfold.planner.files.meshes",
     "chainfold.planner.files.project",
     "chainfold.planner.plan_checks",
+    "jsonschema",
 ]
 
 
