@@ -103,7 +103,10 @@ class FixPanel:
                 at = None if order is None else order + 0.01 * (2 * k + 1)
                 text = gui.add_markdown("", order=at)
                 button = gui.add_button(
-                    "Apply", color="green", order=None if at is None else at + 0.01
+                    "Apply",
+                    color="green",
+                    hint="Apply the change above: its dry run showed that it helps (one undo step)",
+                    order=None if at is None else at + 0.01,
                 )
                 text.visible = button.visible = False
                 button.on_click(lambda event, k=k: self._apply(event, k))
