@@ -10,6 +10,7 @@ the emergency stop ``! STOP`` (acknowledged ``! OK``) and the keep-alive ``! ALI
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 from chainfold.hardware.crc import frame_checksum
@@ -37,6 +38,12 @@ __all__ = [
     "LineSplitter",
     "next_seq",
 ]
+
+
+#: A byte a frame body may not hold: control characters, DEL and above, and '*'.
+_NOT_IN_BODY = re.compile(rb"[^\x20-\x29\x2b-\x7e]")
+#: A byte a received line may not hold (the '*' before the checksum is split off first).
+_NOT_PRINTABLE = re.compile(rb"[^\x20-\x7e]")
 
 
 class FrameError(ValueError):
@@ -79,7 +86,7 @@ def next_seq(seq: int) -> int:
 def encode_frame(body: str) -> bytes:
     """``BODY*CCCC\\n`` as bytes; refuses characters a frame may not hold."""
     raw = body.encode("ascii")
-    if any(b < 0x20 or b > 0x7E or b == 0x2A for b in raw):
+    if _NOT_IN_BODY.search(raw):
         raise FrameError(f"frame body holds a control character or '*': {body!r}")
     if len(raw) + 5 > MAX_FRAME:
         raise FrameError(f"frame of {len(raw) + 5} bytes exceeds {MAX_FRAME}")
@@ -98,7 +105,7 @@ def decode_frame(line: bytes) -> str:
         expected = int(check, 16)
     except ValueError:
         raise FrameError("frame checksum is not hex") from None
-    if any(b < 0x20 or b > 0x7E for b in body):
+    if _NOT_PRINTABLE.search(body):
         raise FrameError("frame holds a non-printable byte")
     if frame_checksum(body) != expected:
         raise FrameError("frame checksum mismatch")
@@ -164,15 +171,21 @@ class LineSplitter:
 
     def feed(self, data: bytes) -> list[bytes]:
         lines = []
-        for byte in data:
-            if byte == 0x0A:
-                lines.append(b"\x00" * (self._max + 1) if self._overflow else bytes(self._buffer))
-                self._buffer.clear()
-                self._overflow = False
-            elif len(self._buffer) >= self._max + 1:
+        limit = self._max + 1
+        while data:
+            end = data.find(b"\n")
+            chunk = data if end < 0 else data[:end]
+            room = limit - len(self._buffer)
+            if len(chunk) > room:  # the line outgrows a frame: it comes out as one bad line
                 self._overflow = True
-            else:
-                self._buffer.append(byte)
+                chunk = chunk[: max(room, 0)]
+            self._buffer += chunk
+            if end < 0:
+                break
+            lines.append(b"\x00" * limit if self._overflow else bytes(self._buffer))
+            self._buffer.clear()
+            self._overflow = False
+            data = data[end + 1 :]
         return lines
 
     @property

@@ -42,12 +42,24 @@ class Command(StrEnum):
     OW_READ = "OW_READ"  # BUS COUNT -> HEX
     OW_TRIPLET = "OW_TRIPLET"  # BUS DIR -> ID CMP TAKEN
     OW_TRIPLETS = "OW_TRIPLETS"  # BUS COUNT DIRS_HEX -> IDS_HEX CMPS_HEX TAKEN_HEX
+    OW_ACCESS = "OW_ACCESS"  # BUS HEX:R... -> P:HEX... (reset, write, read; ext=access)
     BUS = "BUS"  # DATA | POWER POLS MAX_MS (P or - per bus)
     CURRENT = "CURRENT"  # -> mA per bus
     WAIT = "WAIT"  # MS
     MOTOR = "MOTOR"  # FOLD TARGET TIMEOUT_MS DUTY | RELEASE TIMEOUT_MS -> enc=n
     ENCODER = "ENCODER"  # -> n
     STOP = "STOP"  # motor off, bus to data
+
+
+#: The HELLO field listing the optional commands a controller offers (comma-separated);
+#: a controller without it offers none, and hosts ignore names they do not know.
+EXTENSIONS_FIELD = "ext"
+#: The extension that offers ``OW_ACCESS`` (docs/protocol.md "Transactions: OW_ACCESS").
+ACCESS_EXTENSION = "access"
+#: ``OW_ACCESS`` limits: accesses per frame, bytes each writes and reads.
+MAX_ACCESSES = 7
+MAX_ACCESS_WRITE = 16
+MAX_ACCESS_READ = 8
 
 
 class ReplyKind(StrEnum):

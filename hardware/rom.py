@@ -28,6 +28,10 @@ class RomId:
     def __post_init__(self) -> None:
         if not isinstance(self.data, bytes) or len(self.data) != 8:
             raise InputError(f"a ROM ID is 8 bytes, got {self.data!r}")
+        object.__setattr__(self, "_hash", hash(self.data))
+
+    def __hash__(self) -> int:  # computed once: ROMs key the driver's sets and maps
+        return self._hash
 
     @classmethod
     def from_hex(cls, text: str) -> RomId:

@@ -15,6 +15,10 @@ from chainfold.hardware.errors import (
 )
 from chainfold.hardware.framing import ReplyFrame
 from chainfold.hardware.protocol import (
+    ACCESS_EXTENSION,
+    EXTENSIONS_FIELD,
+    MAX_ACCESS_READ,
+    MAX_ACCESSES,
     MAX_FRAME,
     PROTOCOL_VERSION,
     BusMode,
@@ -30,6 +34,7 @@ _OW_CHUNK = 32  # bytes per OW_WRITE frame, well inside MAX_FRAME
 _MAX_TRIPLETS = 64  # triplets per OW_TRIPLETS frame on a clean line (the protocol's limit)
 _MIN_TRIPLETS = 4  # ... and the fewest on a noisy one
 assert 40 + 2 * _OW_CHUNK < MAX_FRAME
+assert MAX_ACCESS_READ <= _OW_CHUNK
 
 
 #: The host-silence limit a controller that does not announce ``quiet=`` is taken to have.
@@ -46,6 +51,12 @@ class DeviceInfo:
     buses: int
     max_power_ms: float
     quiet_ms: float = DEFAULT_QUIET_MS
+    extensions: frozenset[str] = frozenset()
+
+    @property
+    def offers_access(self) -> bool:
+        """The controller runs several 1-Wire transactions per frame (``OW_ACCESS``)."""
+        return ACCESS_EXTENSION in self.extensions
 
 
 @dataclass(frozen=True)
@@ -84,6 +95,7 @@ class Controller:
                 buses=int(fields["buses"]),
                 max_power_ms=float(fields["pmax"]),
                 quiet_ms=float(fields.get("quiet", DEFAULT_QUIET_MS)),
+                extensions=frozenset(filter(None, fields.get(EXTENSIONS_FIELD, "").split(","))),
             )
         except (KeyError, ValueError):
             raise ProtocolMismatch(
@@ -193,12 +205,55 @@ class Controller:
 
 
 class LinkMaster:
-    """A ``onewire.OneWireMaster`` for bus ``index`` of a controller."""
+    """A ``onewire.OneWireMaster`` for bus ``index`` of a controller; with ``access`` (the
+    controller announced the extension) it also offers ``access``: OW_ACCESS frames."""
 
-    def __init__(self, link: Link, index: int) -> None:
+    def __init__(self, link: Link, index: int, access: bool = False) -> None:
         self.link = link
         self.index = index
         self._batch = _MAX_TRIPLETS  # triplets per OW_TRIPLETS frame, adapted to the line
+        if not access:
+            self.access = None  # onewire's functions then compose reset, write and read
+
+    def access(self, accesses: list[tuple[bytes, int]]) -> list[tuple[bool, bytes]]:
+        """Each (bytes, count): a reset pulse, the bytes written, ``count`` bytes read; the
+        presence and the bytes read of each, in as few OW_ACCESS frames as fit (fewer
+        per frame while frames need resends, as ``triplets``)."""
+        most = MAX_ACCESSES
+        loss = self.link.frame_loss
+        if loss > 0:
+            most = max(1, int(MAX_ACCESSES * (1 - loss) ** 4))
+        out: list[tuple[bool, bytes]] = []
+        frame: list[str] = []
+        room = MAX_FRAME - len(f"9999 {Command.OW_ACCESS.value} {self.index}") - len("*CCCC")
+        for data, count in accesses:
+            token = f"{data.hex().upper()}:{count}"
+            if frame and (len(frame) == most or room < len(token) + 1):
+                out += self._access_frame(frame)
+                frame = []
+                room = MAX_FRAME - len(f"9999 {Command.OW_ACCESS.value} {self.index}") - 5
+            frame.append(token)
+            room -= len(token) + 1
+        if frame:
+            out += self._access_frame(frame)
+        return out
+
+    def _access_frame(self, tokens: list[str]) -> list[tuple[bool, bytes]]:
+        fields = self.link.command(Command.OW_ACCESS, self.index, *tokens).fields
+        if len(fields) != len(tokens):
+            raise DeviceFault(f"unreadable OW_ACCESS reply {fields}")
+        out = []
+        for field, token in zip(fields, tokens, strict=True):
+            presence, colon, text = field.partition(":")
+            try:
+                data = bytes.fromhex(text)
+            except ValueError:
+                data = None
+            count = int(token.rpartition(":")[2])
+            if not colon or presence not in ("0", "1") or data is None or len(data) != count:
+                raise DeviceFault(f"unreadable OW_ACCESS reply {fields}")
+            out.append((presence == "1", data))
+        return out
 
     def reset(self) -> bool:
         return self.link.command(Command.OW_RESET, self.index).fields[0] == "1"

@@ -100,6 +100,8 @@ class Link:
         self._last_write = time.monotonic()
         # lowered by the handshake to half the controller's announced quiet limit
         self.keepalive_s = self.settings.keepalive_s
+        # the in-process virtual chain's direct path: frames as objects, no bytes
+        self._direct = getattr(port, "execute", None)
 
     @property
     def name(self) -> str:
@@ -206,6 +208,8 @@ class Link:
             raise DeviceTimeout(f"{self.name} stopped answering earlier; reconnect")
         self._seq = next_seq(self._seq)
         seq = self._seq
+        if self._direct is not None:
+            return self._direct_command(name, CommandFrame(seq, name.value, tuple(map(str, args))))
         frame = encode_command(CommandFrame(seq, name.value, tuple(str(a) for a in args)))
         allowed = self.settings.retries if retries is None else retries
         tries, quiet, heard_frame, garbled, slow, busy = 0, 0, False, False, False, False
@@ -272,6 +276,19 @@ class Link:
             self.resends += 1
             self._write(b"\n" + frame)  # the newline ends any partial line first
             deadline = time.monotonic() + self._try_timeout(timeout_s, slow or busy)
+
+    def _direct_command(self, name: Command, frame: CommandFrame) -> ReplyFrame:
+        """A command over the in-process virtual chain's direct path: its reply at once, as
+        the controller built it; no reply means the controller went silent."""
+        reply = self._direct(frame)
+        if reply is None:
+            self.lost = True
+            raise DeviceTimeout(
+                f"no answer from {self.name} to {name.value}: the device went silent"
+            )
+        if reply.kind is ReplyKind.OK:
+            return reply
+        raise self._refusal(name, reply)
 
     def busy_bound_s(self, device_ms: float = 0.0) -> float:
         """The longest (real s) a command running ``device_ms`` on the device may stay BUSY."""

@@ -12,7 +12,6 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 
-from chainfold.hardware import ds2413
 from chainfold.hardware.driver.localize import (
     ChainBroken,
     LocalizeMethod,
@@ -94,16 +93,11 @@ def _probe(rig: Rig, tests: dict[int, Probe], power: bool = True) -> dict[int, f
     re-synchronising reset. ``power=False`` writes the latches and stops there.
     """
     for bus, probe in tests.items():
-        desired = {
-            rom: ds2413.Latch(upper=rom in probe.upper, lower=rom in probe.lower)
-            for rom in rig.chains[bus].rungs
-        }
-        changes = rig.bank.changes(desired)
+        order = rig.chains[bus].index
+        changes = rig.bank.changes_from_idle(order, probe.upper, probe.lower)
         if changes:
-            master = rig.master(bus)
-            master.reset()  # re-synchronise the master after the last power phase
-            for rom in changes:
-                rig.bank.write(master, rom, desired[rom])
+            # the first reset re-synchronises the master after the last power phase
+            rig.bank.write_many(rig.master(bus), dict(changes), resync=True)
     if not power:
         return {}
     polarity = [Polarity.POWER if bus in tests else Polarity.OFF for bus in range(rig.buses)]
@@ -276,10 +270,8 @@ def fold_operation(
         for bus in range(rig.buses):
             chain = rig.chains[bus]
             writes = fold_latches(chain.rungs, dict(folds[bus]), rig.bank.known)
-            master = rig.master(bus)
-            master.reset()  # the one reset of the operation: re-synchronise the master
-            for rom, latch in writes.items():
-                rig.bank.write(master, rom, latch)
+            # the one reset of the operation (re-synchronises the master), then the writes
+            rig.bank.write_many(rig.master(bus), writes, resync=True)
         rig.controller.bus_power([Polarity.POWER] * rig.buses, power_ms)
         _check_heating(rig, folds, rig.controller.current_ma())
         # the straps heat through the current's sample too: t_SMA of current in all

@@ -45,6 +45,15 @@ class ChainKnowledge:
     def particles(self) -> int:
         return max(len(self.rungs) - 1, 0)
 
+    @property
+    def index(self) -> dict[RomId, int]:
+        """Rung -> its position in ``rungs`` (kept while ``rungs`` is the same list)."""
+        cached = self.__dict__.get("_index")
+        if cached is None or cached[0] is not self.rungs or len(cached[1]) != len(self.rungs):
+            cached = (self.rungs, {rom: i for i, rom in enumerate(self.rungs)})
+            self.__dict__["_index"] = cached
+        return cached[1]
+
 
 @dataclass
 class Rig:
@@ -76,4 +85,4 @@ class Rig:
         return self.info.buses
 
     def master(self, bus: int) -> LinkMaster:
-        return LinkMaster(self.link, bus)
+        return LinkMaster(self.link, bus, self.info.offers_access)

@@ -18,10 +18,10 @@ be assumed; after a fault) it makes them known in one write instead of one per r
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping, Sequence, Set
 
 from chainfold.hardware import ds2413
-from chainfold.hardware.driver.onewire import OneWireMaster, write_latch
+from chainfold.hardware.driver.onewire import OneWireMaster, write_latches
 from chainfold.hardware.ds2413 import Latch
 from chainfold.hardware.rom import RomId
 from chainfold.planner.mechanics.bridges import plan_latches, wanted_sides
@@ -30,35 +30,78 @@ __all__ = ["SwitchBank", "fold_latches"]
 
 
 class SwitchBank:
-    """Known latches of every switch on every bus; writes through a 1-Wire master."""
+    """Known latches of every switch on every bus; writes through a 1-Wire master.
+
+    ``known[rom]``: the latch the switch confirmed, None while unknown. ``unsettled``:
+    the switches not known to be idle (unknown, or a node HIGH), so a configuration
+    that is idle almost everywhere is compared on those and its own HIGH nodes only.
+    """
 
     def __init__(self) -> None:
         self.known: dict[RomId, Latch | None] = {}
+        self.unsettled: set[RomId] = set()
+        self._covered: dict[int, Mapping] = {}  # rung orders whose every rung is known
         self.writes = 0  # switch writes since construction
+
+    def _record(self, rom: RomId, latch: Latch | None) -> None:
+        self.known[rom] = latch
+        if latch == ds2413.OFF:
+            self.unsettled.discard(rom)
+        else:
+            self.unsettled.add(rom)
 
     def forget(self, roms: Sequence[RomId]) -> None:
         """The latches of ``roms`` are unknown from now on (the next plan writes them)."""
         for rom in roms:
-            self.known[rom] = None
+            self._record(rom, None)
 
     def clear_bus(self, master: OneWireMaster, roms: Sequence[RomId]) -> None:
         """Every switch of one bus (``roms``) to idle in one Skip-ROM write (safe: see the
         module docstring)."""
         self.forget(roms)
-        write_latch(master, None, ds2413.OFF)
-        self.writes += 1
+        for _ in write_latches(master, [(None, ds2413.OFF)]):
+            self.writes += 1
         for rom in roms:
-            self.known[rom] = ds2413.OFF
+            self._record(rom, ds2413.OFF)
 
     def write(self, master: OneWireMaster, rom: RomId, latch: Latch) -> None:
         """One switch to ``latch`` (Match ROM); known once the switch confirms it."""
-        self.known[rom] = None  # unknown until the switch confirms
-        self.known[rom] = write_latch(master, rom, latch)
-        self.writes += 1
+        self.write_many(master, {rom: latch})
+
+    def write_many(
+        self, master: OneWireMaster, writes: Mapping[RomId, Latch], resync: bool = False
+    ) -> None:
+        """Switches to their latches in order (``onewire.write_latches``; ``resync``: a bare
+        reset first); each is known once it confirms, unknown until then or after a fault."""
+        for rom in writes:
+            self._record(rom, None)  # unknown until the switch confirms
+        for rom, latch in write_latches(master, list(writes.items()), resync):
+            self._record(rom, latch)
+            self.writes += 1
 
     def changes(self, desired: dict[RomId, Latch]) -> list[RomId]:
         """Switches whose known latch differs from ``desired`` (or is unknown)."""
         return [rom for rom, latch in desired.items() if self.known.get(rom) != latch]
+
+    def changes_from_idle(
+        self, order: Mapping[RomId, int], upper: Set[RomId], lower: Set[RomId]
+    ) -> list[tuple[RomId, Latch]]:
+        """``changes`` of the configuration that sets the nodes ``upper`` / ``lower`` of the
+        rungs ``order`` (rung -> its index) HIGH and every other one LOW, in rung order:
+        looks only at those rungs and the unsettled ones, not at every rung."""
+        rungs = (upper | lower | self.unsettled) & order.keys()
+        if self._covered.get(id(order)) is not order:  # a rung never seen is unknown
+            missing = order.keys() - self.known.keys()
+            if missing:
+                rungs |= missing
+            else:
+                self._covered[id(order)] = order  # every rung seen: known ones stay known
+        out = []
+        for rom in sorted(rungs, key=order.__getitem__):
+            latch = Latch(upper=rom in upper, lower=rom in lower)
+            if self.known.get(rom) != latch:
+                out.append((rom, latch))
+        return out
 
 
 def fold_latches(

@@ -37,11 +37,36 @@ class Ds2413Node:
     def __init__(self, rom: RomId, alive: bool = True) -> None:
         self.rom = rom
         self.alive = alive
-        self.pioa_latch = 1  # power-up: both transistors off
-        self.piob_latch = 1
+        self.watch: set | None = None  # a set this node is in while a latch is 0 (its chain's)
+        self._a = self._b = 1  # power-up: both transistors off
         self.asleep = True
         self.output = 1
         self._program: _Program | None = None
+
+    @property
+    def pioa_latch(self) -> int:
+        return self._a
+
+    @pioa_latch.setter
+    def pioa_latch(self, value: int) -> None:
+        self._a = value
+        self._watched()
+
+    @property
+    def piob_latch(self) -> int:
+        return self._b
+
+    @piob_latch.setter
+    def piob_latch(self, value: int) -> None:
+        self._b = value
+        self._watched()
+
+    def _watched(self) -> None:
+        if self.watch is not None:
+            if self._a == 0 or self._b == 0:
+                self.watch.add(self)
+            else:
+                self.watch.discard(self)
 
     def power_up(self) -> None:
         """A reset of the chip (a brown-out): both latches back to 1, every node LOW."""

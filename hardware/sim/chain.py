@@ -38,15 +38,17 @@ take up, its thread is taut and the spool stalls for every chain.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from chainfold.hardware.sim.bus import Ds2413Node
 from chainfold.hardware.sim.mechanics import ChainMechanics
 from chainfold.planner.mechanics.electrics import strap_current_ma
 from chainfold.planner.mechanics.profile import HardwareProfile
-from chainfold.planner.mechanics.thermal import heat_after
+from chainfold.planner.mechanics.thermal import heat_after, steady_heat
 
-__all__ = ["SimChain", "node_high", "strap_side", "SIDES", "END_SLACK"]
+__all__ = ["Clock", "SimChain", "node_high", "strap_side", "SIDES", "END_SLACK"]
 
 #: The two straps of a particle, in the column order of every (particles, 2) array.
 SIDES = ("L", "R")
@@ -55,6 +57,13 @@ END_SLACK = 1.0
 #: Heat fraction below which an unpowered strap counts as cold (saves the model's steps).
 COLD = 1e-4
 EPS = 1e-9
+
+
+class Clock:
+    """Simulated time (ms) that several chains share (``Spool``): one addition a step."""
+
+    def __init__(self) -> None:
+        self.now = 0.0
 
 
 def node_high(pio_latch: int, powered: bool) -> bool:
@@ -105,16 +114,28 @@ class SimChain:
         self.strap_ma = np.broadcast_to(np.asarray(strap_ma, dtype=float), (self.count, 2))
         self.states = ["S"] * self.count
         self.progress = np.zeros(self.count)  # thread taken up by each particle, counts
-        # the heat model runs lazily: time at one constant set of currents accumulates
-        # in _pending_ms and is applied in one exact step when anything reads the heat
+        # The heat model runs lazily, strap by strap: each strap's heat _h_ref holds at
+        # time _t_ref with a current that has not changed since, so only the straps
+        # whose current changes are brought forward at a phase switch; a read brings
+        # every strap to now in one exact step (heat_after is exact for any step).
+        self.clock = Clock()  # this chain's time; a Spool shares one among its chains
+        self._h_ref = np.zeros((self.count, 2))
+        self._t_ref = np.zeros((self.count, 2))
         self._heat = np.zeros((self.count, 2))
         self._unlocked = np.zeros((self.count, 2), dtype=bool)
         self._heat_peak = np.zeros(self.count)
         self._heat_side = np.full(self.count, "", dtype="<U1")
-        self._pending_ms = 0.0
-        self._warm = False  # some strap's heat is above COLD
+        self._read_at = -1.0  # the time _heat and _unlocked were last brought to
         self.powered = False
         self._flowing = np.zeros((self.count, 2))  # mA through each strap in this phase
+        self._flows: list[tuple[int, int]] = []  # the straps with current in this phase
+        self._rung_of = {id(node): i for i, node in enumerate(nodes)}
+        self._steady_per_ma2 = float(steady_heat(profile, 1.0))  # h_inf per mA squared
+        self._hot: set = set()  # nodes with a latch 0 (only their particles can heat)
+        for node in nodes:
+            node.watch = self._hot
+            if node.pioa_latch == 0 or node.piob_latch == 0:
+                self._hot.add(node)
         self._stuck = np.isin(np.arange(self.count), sorted(stuck))
         self._fold_order: list[int] = []  # particles in the order they took up thread
         self.mechanics = mechanics
@@ -127,7 +148,12 @@ class SimChain:
         """Particle -> the strap ('L' or 'R') its nodes drive from the rungs' latches now,
         on a powered bus (``powered`` False: data mode, nothing); idle particles left out."""
         out = {}
-        for p in range(self.count):
+        if not powered:
+            return out
+        # a particle both of whose nodes are LOW (latch 1) heats nothing: only the
+        # particles next to a node with a latch 0 are looked at
+        rungs = sorted(self._rung_of[id(n)] for n in self._hot)
+        for p in sorted({p for r in rungs for p in (r - 1, r) if 0 <= p < self.count}):
             x = node_high(self.nodes[p].piob_latch, powered)
             y = node_high(self.nodes[p + 1].pioa_latch, powered)
             side = strap_side(x, y)
@@ -152,37 +178,65 @@ class SimChain:
         the reset-rung fault's resets; its currents hold while it lasts (no 1-Wire
         traffic can reach a latch on a powered bus)."""
         if powered != self.powered:
-            self._apply_heat()  # the time so far, at the old currents
+            self._settle_flows()  # the heating straps' time so far, at the old currents
             if powered:
                 for i in self._resets:
                     self.nodes[i].power_up()
-                self._flowing = self.currents_ma(True)
+                self._start_flows(self.currents_ma(True))
             else:
                 self._flowing = np.zeros((self.count, 2))
             self.powered = powered
-        self._pending_ms += dt_ms
+        self.clock.now += dt_ms
+
+    def _evaluate(self, p: int, k: int) -> None:
+        """Bring strap (p, k) to now: its heat, peak and unlock there, from its reference
+        (heat monotonic at constant current: the peak is at an end, and it is unlocked
+        iff h >= 1, or it was at its reference and h >= the relock fraction)."""
+        # heat_after for one strap, in floats (the same formula, no arrays)
+        h_inf = self._steady_per_ma2 * float(self._flowing[p, k]) ** 2
+        decay = math.exp(-(self.clock.now - float(self._t_ref[p, k])) / self.profile.strap_tau_ms)
+        h = h_inf + (float(self._h_ref[p, k]) - h_inf) * decay
+        relock = self.profile.strap_relock_fraction
+        unlocked = h >= 1.0 - EPS or (bool(self._unlocked[p, k]) and h >= relock)
+        self._unlocked[p, k] = unlocked and not self._stuck[p]
+        self._h_ref[p, k], self._t_ref[p, k] = h, self.clock.now
+        self._heat_peak[p] = max(self._heat_peak[p], h)
+        if self.progress[p] <= EPS and self._unlocked[p].any():
+            self._heat[p, k] = h
+            self._heat_side[p] = self._unlocked_side(p)
+
+    def _start_flows(self, flowing: np.ndarray) -> None:
+        """A power phase begins: the straps that will carry current are brought to now
+        (they cooled until now), then carry ``flowing``."""
+        flows = [(int(p), int(k)) for p, k in zip(*np.nonzero(flowing), strict=True)]
+        for p, k in flows:
+            self._evaluate(p, k)
+        self._flowing, self._flows = flowing, flows
+        self._read_at = -1.0
+
+    def _settle_flows(self) -> None:
+        """A power phase ends: each strap that carried current is brought to now."""
+        for p, k in self._flows:
+            self._evaluate(p, k)
+        self._flows = []
+        self._read_at = -1.0
 
     def _apply_heat(self) -> None:
-        """One exact thermal step over the pending time at this phase's currents. The
-        heat is monotonic at constant current, so its peak is at an end, and a strap is
-        unlocked at the end iff h >= 1 there, or it was unlocked and h >= the relock
-        fraction (exact for any step)."""
-        dt, self._pending_ms = self._pending_ms, 0.0
-        flowing = self.powered and self._flowing.any()
-        if dt <= 0 or not (flowing or self._warm):
+        """Every strap brought to now in one exact step (``heat_after``), as ``_evaluate``
+        does for one."""
+        if self._read_at == self.clock.now:
             return
-        h = heat_after(self._heat, self._flowing, dt, self.profile)
-        self._warm = flowing or bool(h.max() >= COLD)
-        if not self._warm:
-            h[:] = 0.0
-        self._heat = h
-        np.maximum(self._heat_peak, h.max(axis=1), out=self._heat_peak)
+        h = heat_after(self._h_ref, self._flowing, self.clock.now - self._t_ref, self.profile)
         relock = self.profile.strap_relock_fraction
-        self._unlocked = (h >= 1.0 - EPS) | (self._unlocked & (h >= relock))
-        self._unlocked[self._stuck] = False
-        fresh = (self.progress <= EPS) & self._unlocked.any(axis=1)
+        unlocked = (h >= 1.0 - EPS) | (self._unlocked & (h >= relock))
+        unlocked[self._stuck] = False
+        self._heat, self._unlocked = h, unlocked
+        self._h_ref, self._t_ref = h.copy(), np.full_like(h, self.clock.now)
+        np.maximum(self._heat_peak, h.max(axis=1), out=self._heat_peak)
+        fresh = (self.progress <= EPS) & unlocked.any(axis=1)
         for p in np.flatnonzero(fresh):
             self._heat_side[p] = self._unlocked_side(p)
+        self._read_at = self.clock.now
 
     @property
     def heat(self) -> np.ndarray:

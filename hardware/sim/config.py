@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from enum import StrEnum
 from urllib.parse import parse_qs, urlsplit
 
 import numpy as np
@@ -14,7 +15,7 @@ from chainfold.planner.errors import InputError
 from chainfold.planner.mechanics.electrics import strap_current_ma
 from chainfold.planner.mechanics.profile import HardwareProfile
 
-__all__ = ["SimConfig", "config_from_url", "URL_SCHEME"]
+__all__ = ["BusModel", "SimConfig", "config_from_url", "URL_SCHEME"]
 
 #: pyserial URL scheme of the in-process virtual chain: chainfoldsim://?chains=2&particles=6
 URL_SCHEME = "chainfoldsim"
@@ -23,11 +24,21 @@ MAX_CHAINS = 64
 MAX_PARTICLES = 400
 
 
+class BusModel(StrEnum):
+    """How the virtual chain computes its 1-Wire buses; both show the same wire."""
+
+    TRANSACTIONS = "transactions"  # hardware/sim/fast_bus.py: a phase and a range of ROMs
+    BITS = "bits"  # hardware/sim/bus.py: every node's programme, slot by slot
+
+
 @dataclass(frozen=True)
 class SimConfig:
     """One virtual display. Times in ms of simulated time unless named ``_s`` (real seconds).
 
-    ``speed`` is simulated ms per real ms; ``math.inf`` runs without waiting.
+    ``speed`` is simulated ms per real ms; ``math.inf`` (the default, ``max``) runs
+    without waiting, as fast as the host asks. ``bus_model``: the transaction-level
+    1-Wire buses (default) or the bit-level ones. ``access``: the controller offers the
+    ``OW_ACCESS`` extension (docs/protocol.md); False plays a controller without it.
     The physical constants come from ``profile`` (the seed paper's by default):
     reset times, t_config (charged per 1-Wire byte as t_config / 15: one switch
     is a reset pulse and the 14 bytes of a Match-ROM PIO write), the straps' current
@@ -40,7 +51,7 @@ class SimConfig:
     chains: int = 1
     particles: int = 3
     seed: int = 0
-    speed: float = 1.0
+    speed: float = math.inf
     faults: Faults = field(default_factory=Faults)
     profile: HardwareProfile = field(default_factory=HardwareProfile)
     edge_mm: float = 10.0  # the particles' edge l: a particle takes up l of thread
@@ -55,6 +66,8 @@ class SimConfig:
     stall_ms: float = 100.0
     keepalive_s: float = 0.05
     host_quiet_ms: float = float(HOST_QUIET_MS)
+    bus_model: BusModel = BusModel.TRANSACTIONS
+    access: bool = True
 
     def __post_init__(self) -> None:
         if not (isinstance(self.chains, int) and 1 <= self.chains <= MAX_CHAINS):
@@ -117,16 +130,17 @@ def _number(name: str, text: str, kind=float):
 def config_from_url(url: str) -> tuple[SimConfig, str | None]:
     """A SimConfig and the optional state-file path from ``chainfoldsim://?key=value&...``.
 
-    Keys: chains, particles, seed, speed (a number or ``max``), fault (repeatable,
-    KIND:VALUE), state (a state-file path), edge, profile, scatter, partial-unfold,
-    strap-spread (1: every strap's resistance drawn within the tolerance).
+    Keys: chains, particles, seed, speed (a number or ``max``, the default), fault
+    (repeatable, KIND:VALUE), state (a state-file path), edge, profile, scatter,
+    partial-unfold, strap-spread (1: every strap's resistance drawn within the
+    tolerance), bus (``transactions`` or ``bits``), access (0: no ``OW_ACCESS``).
     """
     parts = urlsplit(url)
     if parts.scheme != URL_SCHEME:
         raise InputError(f"expected a {URL_SCHEME}:// URL, got {url!r}")
     options = parse_qs(parts.query, keep_blank_values=True)
     known = {"chains", "particles", "seed", "speed", "fault", "state", "edge", "profile"}
-    known |= {"scatter", "partial-unfold", "strap-spread"}
+    known |= {"scatter", "partial-unfold", "strap-spread", "bus", "access"}
     unknown = sorted(set(options) - known)
     if unknown:
         names = ", ".join(unknown)
@@ -145,6 +159,14 @@ def config_from_url(url: str) -> tuple[SimConfig, str | None]:
         values["partial_unfold"] = options["partial-unfold"][-1] not in ("0", "false", "no")
     if "strap-spread" in options:
         values["strap_spread"] = options["strap-spread"][-1] not in ("0", "false", "no")
+    if "bus" in options:
+        try:
+            values["bus_model"] = BusModel(options["bus"][-1])
+        except ValueError:
+            models = ", ".join(m.value for m in BusModel)
+            raise InputError(f"{URL_SCHEME}:// option bus is one of {models}") from None
+    if "access" in options:
+        values["access"] = options["access"][-1] not in ("0", "false", "no")
     if "scatter" in options:
         values["scatter_counts"] = _number("scatter", options["scatter"][-1])
     if "edge" in options:

@@ -39,6 +39,11 @@ from chainfold.hardware.framing import (
     encode_reply,
 )
 from chainfold.hardware.protocol import (
+    ACCESS_EXTENSION,
+    EXTENSIONS_FIELD,
+    MAX_ACCESS_READ,
+    MAX_ACCESS_WRITE,
+    MAX_ACCESSES,
     PROTOCOL_VERSION,
     BusMode,
     Command,
@@ -50,7 +55,8 @@ from chainfold.hardware.protocol import (
 from chainfold.hardware.rom import random_roms
 from chainfold.hardware.sim.bus import BitMaster, Ds2413Node, SimBus
 from chainfold.hardware.sim.chain import SimChain
-from chainfold.hardware.sim.config import SimConfig
+from chainfold.hardware.sim.config import BusModel, SimConfig
+from chainfold.hardware.sim.fast_bus import FastBus
 from chainfold.hardware.sim.faults import line_noise
 from chainfold.hardware.sim.mechanics import ChainMechanics
 from chainfold.hardware.sim.spool import Spool
@@ -124,9 +130,12 @@ def _particle_counts(config: SimConfig, rng: np.random.Generator):
     return cpp + rng.uniform(-spread, spread, config.particles)
 
 
-def build_world(config: SimConfig) -> tuple[list[SimChain], list[SimBus]]:
+def build_world(config: SimConfig) -> tuple[list[SimChain], list[SimBus | FastBus]]:
     """The display of ``config``: its chains (rungs top to bottom) and each chain's bus
-    (the same nodes in the order the bus sees them), the same for every controller."""
+    (the same nodes in the order the bus sees them), the same for every controller.
+
+    The buses are transaction-level (``FastBus``) unless ``config.bus_model`` asks for the
+    bit-level ``SimBus``: both show the same wire (tests/hardware/test_hw_fast_bus.py)."""
     profile = config.profile
     faults = config.faults
     rng = np.random.default_rng(config.seed)
@@ -152,8 +161,13 @@ def build_world(config: SimConfig) -> tuple[list[SimChain], list[SimBus]]:
         )
         wired = list(nodes)
         rng.shuffle(wired)  # the bus does not know the chain's order
-        buses.append(SimBus(wired))
+        buses.append(SimBus(wired) if config.bus_model is BusModel.BITS else FastBus(wired))
     return chains, buses
+
+
+def master_of(bus: SimBus | FastBus) -> BitMaster | FastBus:
+    """The master's byte and triplet primitives on ``bus`` (a FastBus offers its own)."""
+    return BitMaster(bus) if isinstance(bus, SimBus) else bus
 
 
 class VirtualController:
@@ -169,7 +183,7 @@ class VirtualController:
         self.port = port
         self.on_change = on_change
         self.chains, self.buses = build_world(config)
-        self.masters = [BitMaster(bus) for bus in self.buses]
+        self.masters = [master_of(bus) for bus in self.buses]
         self.spool = Spool(config, self.chains)
         self._host_noise, self._device_noise = line_noise(config.seed, config.faults)
         self.time_ms = 0.0
@@ -198,6 +212,7 @@ class VirtualController:
             Command.OW_READ: self._ow_read,
             Command.OW_TRIPLET: self._ow_triplet,
             Command.OW_TRIPLETS: self._ow_triplets,
+            Command.OW_ACCESS: self._ow_access,
             Command.BUS: self._bus,
             Command.CURRENT: self._current,
             Command.WAIT: self._wait,
@@ -320,6 +335,27 @@ class VirtualController:
         self._send(reply)
         self._publish()
 
+    def execute(self, frame: CommandFrame) -> ReplyFrame | None:
+        """One numbered command handed over in process, as a frame object instead of bytes
+        (``protocol_chainfoldsim``'s direct path): executed as ``_handle`` executes a
+        decoded line, its reply returned instead of sent; None when the controller is
+        silent. Bytes the host's other threads wrote meanwhile (an emergency stop) are
+        served first, and the running command still polls for them."""
+        self._host_waiting = True
+        try:
+            self._read(0)
+            while self._pending:
+                self._handle(self._pending.popleft())
+            if self.silent:
+                return None
+            reply = self._run(frame)
+            if reply is not None:
+                self._last_seq, self._last_reply = frame.seq, reply
+                self._publish()
+            return reply
+        finally:
+            self._host_waiting = False
+
     def _run(self, frame: CommandFrame) -> ReplyFrame | None:
         self._running_seq = frame.seq
         self._last_keepalive = time.monotonic()
@@ -396,9 +432,25 @@ class VirtualController:
     def _spend(self, duration: float) -> None:
         remaining = duration
         while remaining > EPS:
-            dt = min(remaining, MAX_STEP_MS)
+            dt = min(remaining, self._step_ms())
             self._tick(dt)
             remaining -= dt
+
+    def _step_ms(self) -> float:
+        """The longest simulated step now: MAX_STEP_MS while anything can happen within it
+        (the motor turns, the bus carries power, real time paces the clock); unpowered
+        with the motor off at speed max nothing can (the heat model is exact for any
+        step), so one step reaches the next event: the silent-after fault, if any."""
+        if (
+            self._drive is not MotorMode.OFF
+            or self.bus_mode is BusMode.POWER
+            or not math.isinf(self.config.speed)
+        ):
+            return MAX_STEP_MS
+        limit = self.config.faults.silent_after_ms
+        if limit is not None and limit > self.time_ms:
+            return max(limit - self.time_ms, EPS)
+        return math.inf
 
     def _pace(self, dt: float) -> None:
         if math.isinf(self.config.speed):
@@ -459,6 +511,7 @@ class VirtualController:
             f"buses={len(self.buses)}",
             f"pmax={self.config.profile.max_power_on_ms:g}",
             f"quiet={self.config.host_quiet_ms:g}",
+            *([f"{EXTENSIONS_FIELD}={ACCESS_EXTENSION}"] if self.config.access else []),
         ]
 
     def _status(self, args: list[str]) -> list[str]:
@@ -471,18 +524,30 @@ class VirtualController:
 
     def _ow_reset(self, args: list[str]) -> list[str]:
         index = self._one_wire_bus(args)
-        profile = self.config.profile
+        return ["1" if self._reset_pulse(index) else "0"]
+
+    def _reset_pulse(self, index: int) -> bool:
+        """A reset pulse on bus ``index``; its presence."""
+        self._spend(self._reset_ms(index))
+        self._reset_done(index)
+        return self.masters[index].reset()
+
+    def _reset_ms(self, index: int) -> float:
+        """What the next reset pulse on bus ``index`` takes: the master's first
+        initialisation, the re-synchronisation of every master after a power phase, or a
+        plain pulse."""
         if self._first_reset[index]:
-            self._spend(profile.t_first_init_ms)  # the master's first initialisation
-        elif self.need_reset[index]:
-            # after a power phase every bus master is re-synchronised at once
-            self._spend(profile.t_reset_ms)
+            return self.config.profile.t_first_init_ms
+        if self.need_reset[index]:
+            return self.config.profile.t_reset_ms
+        return self.config.byte_ms
+
+    def _reset_done(self, index: int) -> None:
+        """After a reset pulse: initialised, and every master re-synchronised."""
+        if not self._first_reset[index] and self.need_reset[index]:
             self.need_reset = [False] * len(self.buses)
-        else:
-            self._spend(self.config.byte_ms)  # a plain reset pulse
         self._first_reset[index] = False
         self.need_reset[index] = False
-        return ["1" if self.masters[index].reset() else "0"]
 
     def _ow_write(self, args: list[str]) -> list[str]:
         index = self._synced_bus(args)
@@ -519,6 +584,43 @@ class VirtualController:
         results = [self.masters[index].triplet(directions >> i & 1) for i in range(count)]
         size = (count + 7) // 8
         return [_bits_hex([r[k] for r in results], size) for k in range(3)]
+
+    def _ow_access(self, args: list[str]) -> list[str]:
+        """Per access ``HEX:R``: a reset pulse (OW_RESET's rules), write HEX, read R bytes;
+        answered ``P:HEX`` each (presence 1/0, the bytes read). Arguments are checked
+        before anything reaches the bus."""
+        if not self.config.access:
+            raise _Refused(ErrorCode.BAD_COMMAND, "unknown command OW_ACCESS")
+        index = self._one_wire_bus(args)
+        accesses = []
+        if not 1 <= len(args) - 1 <= MAX_ACCESSES:
+            raise _Refused(ErrorCode.BAD_COMMAND, f"1..{MAX_ACCESSES} accesses")
+        for token in args[1:]:
+            text, colon, count = token.partition(":")
+            try:
+                data, reads = bytes.fromhex(text), int(count)
+            except ValueError:
+                raise _Refused(ErrorCode.BAD_COMMAND, "an access is HEX:COUNT") from None
+            if not colon or len(data) > MAX_ACCESS_WRITE or not 0 <= reads <= MAX_ACCESS_READ:
+                raise _Refused(
+                    ErrorCode.BAD_COMMAND,
+                    f"an access writes 0..{MAX_ACCESS_WRITE} and reads 0..{MAX_ACCESS_READ} bytes",
+                )
+            accesses.append((data, reads))
+        # the time first, in one step (the bus is unpowered, nothing else moves), then the
+        # traffic: the first reset pays what OW_RESET would (initialisation, resync)
+        spent = self._reset_ms(index) + (len(accesses) - 1) * self.config.byte_ms
+        self._spend(spent + sum(len(d) + r for d, r in accesses) * self.config.byte_ms)
+        self._reset_done(index)
+        out = []
+        master = self.masters[index]
+        for data, reads in accesses:
+            presence = master.reset()
+            if data:
+                master.write(data)
+            answer = master.read(reads) if reads else b""
+            out.append(f"{int(presence)}:{answer.hex().upper()}")
+        return out
 
     def _bus(self, args: list[str]) -> list[str]:
         mode = args[0] if args else ""

@@ -11,6 +11,12 @@ from another thread while a command runs (an emergency stop) is only queued; the
 running command sees it when it polls its input, as on the real device. A host
 inside its write cannot fall silent, so the inline controller does not count host
 silence; the threaded one does (the host sends ``! ALIVE`` while it waits).
+
+The inline controller on a clean line (no ``corrupt`` or ``drop`` fault) also offers
+``execute``: the host's link hands it each command as a frame object and gets the reply
+back in the same call, without encoding, checksums or byte queues (``Link`` uses it
+when the port offers it; every other port, and a noisy virtual line, goes through
+bytes). The commands, their order, the device's clock and state are the same.
 Importing ``chainfold.hardware`` registers the scheme
 (``serial.protocol_handler_packages``). Options: see ``sim_config.config_from_url``.
 """
@@ -44,6 +50,7 @@ class Serial(SerialBase):
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._inline = False  # run the controller in the writing thread (speed=max)
+        self.execute = None  # the direct path, offered once open (see the module docstring)
         self._runner = threading.Lock()
         super().__init__(*args, **kwargs)
 
@@ -63,6 +70,8 @@ class Serial(SerialBase):
         )
         self._stop.clear()
         self._inline = math.isinf(config.speed)
+        clean = config.faults.corrupt_rate == 0 and config.faults.drop_rate == 0
+        self.execute = self._execute if self._inline and clean else None
         if self._inline:
             self.controller.step(0)  # publishes nothing yet; the first write serves
         else:
@@ -129,6 +138,13 @@ class Serial(SerialBase):
         if self._inline:
             self._serve_inline()
         return len(data)
+
+    def _execute(self, frame):
+        """One command as a frame object, its reply back (VirtualController.execute)."""
+        if not self.is_open:
+            raise PortNotOpenError()
+        with self._runner:
+            return self.controller.execute(frame)
 
     def _serve_inline(self) -> None:
         """Run every command that has arrived, unless another thread is running one."""

@@ -20,7 +20,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from chainfold.hardware.protocol import BusMode, MotorMode
-from chainfold.hardware.sim.chain import SimChain
+from chainfold.hardware.sim.chain import Clock, SimChain
 from chainfold.hardware.sim.config import SimConfig
 from chainfold.planner.mechanics.profile import THREADS_PER_CHAIN
 
@@ -46,6 +46,10 @@ class Spool:
     def __init__(self, config: SimConfig, chains: list[SimChain]) -> None:
         self.config = config
         self.chains = chains
+        self.clock = Clock()
+        for chain in chains:
+            self.clock.now = max(self.clock.now, chain.clock.now)
+            chain.clock = self.clock
         profile = config.profile
         self.rate = profile.counts_per_particle / profile.t_motor_nominal_ms  # counts/ms at 100 %
         per_particle = profile.t_unfold_ms / profile.unfold_particles
@@ -71,8 +75,7 @@ class Spool:
     def advance(self, dt_ms: float, duty: float, mode: MotorMode) -> bool:
         """Let ``dt_ms`` pass with the motor in ``mode`` at ``duty`` (0..1); the straps
         heat as the buses' power says. True when a particle changed."""
-        for chain, on in zip(self.chains, self.powered, strict=True):
-            chain.heat_for(dt_ms, on)
+        self.clock.now += dt_ms  # every chain's clock; the power does not change here
         if duty <= 0:
             mode = MotorMode.OFF
         if mode is MotorMode.FOLD and self.motor is not MotorMode.FOLD:

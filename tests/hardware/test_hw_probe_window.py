@@ -12,6 +12,8 @@ import pytest
 
 from chainfold.hardware.driver.localize import Probe
 from chainfold.hardware.driver.operations import _probe
+from chainfold.hardware.driver.rig import ChainKnowledge
+from chainfold.hardware.driver.switches import SwitchBank
 from chainfold.hardware.errors import DeviceFault
 from chainfold.hardware.protocol import BusMode
 from chainfold.hardware.settings import DriverSettings
@@ -47,8 +49,8 @@ class Controller:
 
 def _rig(controller: Controller):
     return SimpleNamespace(
-        chains=[SimpleNamespace(rungs=[])],
-        bank=SimpleNamespace(changes=lambda desired: []),
+        chains=[ChainKnowledge(rungs=[])],
+        bank=SwitchBank(),
         buses=1,
         settings=DriverSettings(),
         profile=HardwareProfile(),

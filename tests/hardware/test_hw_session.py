@@ -201,7 +201,8 @@ def test_a_fold_operation_keeps_the_power_on_only_until_the_hinge_is_past_dead_c
     sent = _recording(s)
     s.fold(make_plan(["LSS"]))
     profile = s.profile
-    after_writes = [c for c in sent if c[0] not in ("OW_RESET", "OW_WRITE", "OW_READ", "STATUS")]
+    one_wire = ("OW_RESET", "OW_WRITE", "OW_READ", "OW_ACCESS", "STATUS")
+    after_writes = [c for c in sent if c[0] not in one_wire]
     cpp = profile.counts_for_edge(EDGE)  # 11.4 counts: dead centre after 2 (at least 2)
     t_mot = profile.t_motor_per_particle_ms * cpp / profile.counts_per_particle
     power_ms = profile.power_request_ms(1, t_mot, profile.t_sma_ms, EDGE)
