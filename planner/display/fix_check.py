@@ -48,7 +48,7 @@ from dataclasses import dataclass, field, replace
 from chainfold.planner import ranges
 from chainfold.planner.display.design import Design
 from chainfold.planner.display.regions import FillMode
-from chainfold.planner.display.summary import all_warnings, summarize
+from chainfold.planner.display.summary import DisplaySummary, all_warnings, summarize
 from chainfold.planner.errors import ChainfoldError
 from chainfold.planner.notices import code_of
 from chainfold.planner.plan_model import DisplayPlan
@@ -196,30 +196,31 @@ class FixCheck:
 # -- figures ------------------------------------------------------------------------------
 
 
-def front_miss_mm(plan: DisplayPlan) -> float:
+def front_miss_mm(plan: DisplayPlan, summary: DisplaySummary | None = None) -> float:
     """The worst front-profile miss over every chain (mm); a plan without fidelity
-    figures (no model) falls back to its worst error."""
-    s = summarize(plan)
+    figures (no model) falls back to its worst error. ``summary``: summarize(plan)."""
+    s = summary or summarize(plan)
     worst = s.worst["front_miss_mm"]
     return worst.value_mm if worst.chain is not None else s.worst_error_mm
 
 
-def _count(kind: str, plan: DisplayPlan, notices: Sequence[str]) -> int:
+def _count(kind: str, summary: DisplaySummary, notices: Sequence[str]) -> int:
     """Problems of ``kind``: overflowing chains for "overflow"; else the chains its
     notices name (the notices themselves when they name none)."""
     if kind == "overflow":
-        return summarize(plan).overflows
+        return summary.overflows
     found = [getattr(n, "fields", {}) for n in notices if code_of(n) == kind]
     chains = {f.get("chain") for f in found}
     return len(chains) if None not in chains else len(found)
 
 
 def figures(kind: str, plan: DisplayPlan, notices: Sequence[str]) -> Figures:
-    """The figures ``judge`` compares for a fix of ``kind``."""
+    """The figures ``judge`` compares for a fix of ``kind``; ``notices``: the warnings of
+    ``plan`` (and of its fold analysis for ANALYSIS_KINDS)."""
     s = summarize(plan)
-    relief = getattr(s, "relief", None)
+    relief = s.relief
     relief_mm = None if relief is None else float(relief.stands_out_mm)
-    return Figures(_count(kind, plan, notices), s.overflows, front_miss_mm(plan), relief_mm)
+    return Figures(_count(kind, s, notices), s.overflows, front_miss_mm(plan, s), relief_mm)
 
 
 def judge(before: Figures, after: Figures, edge_length: float) -> tuple[bool, str]:
@@ -245,6 +246,8 @@ def judge(before: Figures, after: Figures, edge_length: float) -> tuple[bool, st
 
 
 def _cost(design: Design, particles: int | None = None, chains: int | None = None) -> float:
+    """The relative planning cost of ``design`` with ``particles`` / ``chains`` changed:
+    chains x particles, x _BUDGET_PROBES under the fit to the particle budget."""
     s = design.settings
     probes = _BUDGET_PROBES if design.model is not None and design.placement.fit == "budget" else 1
     return float((chains or s.chains) * (particles or s.particles_per_chain) * probes)
@@ -388,13 +391,14 @@ def _fills(design: Design, kind: str, fills: Sequence[FillMode]) -> list[Candida
 
 def candidates(design: Design, plan: DisplayPlan, notices: Sequence[str]) -> list[Candidate]:
     """Every candidate change for the kinds among ``notices`` (the plan's warnings and
-    the analysis's problems), each kind's in order of cost (ties: the guidance's order).
+    the analysis's problems): the overflow's first, then in the notices' order, each
+    kind's in order of cost (ties: the guidance's order).
 
     Kinds without a setting to change get none: "bridged" (a choice of fill, not a
     problem), "not_folded" (fixed by the overflow's fix), "miss" (plain text only)."""
     kinds = list(dict.fromkeys(code_of(n) for n in notices if code_of(n) is not None))
-    if summarize(plan).overflows and "overflow" not in kinds:
-        kinds.insert(0, "overflow")
+    if "overflow" in kinds or summarize(plan).overflows:  # the worst problem: checked first
+        kinds = ["overflow"] + [k for k in kinds if k != "overflow"]
     s = design.settings
     out: list[Candidate] = []
     for kind in kinds:
