@@ -39,6 +39,8 @@ __all__ = [
 #: A display standing out less than this many particle edges beyond a straight chain
 #: shows nothing a viewer would call a relief (the warning's threshold).
 LOW_RELIEF_EDGES = 2.0
+#: A model at most this deep for its smaller size across (as placed) is flat face-on.
+FLAT = 0.1
 #: The "typical" front depth: this percentile over the display's face (robust to a spike).
 TYPICAL_PERCENTILE = 90.0
 #: Depths closer than this (mm) are the same: the plan file's rounding of a vertex.
@@ -247,6 +249,21 @@ def relief_warning(relief: Relief | None) -> Notice | None:
             "(--silhouette {suggest:g} or more)",
             silhouette=relief.silhouette_mm,
             flat=True,
+            **fields,
+        )
+    width, _, height = relief.model_mm
+    if depth > FLAT * min(width, height) and depth < relief.straight_mm + LOW_RELIEF_EDGES * l:
+        return Notice(
+            "low_relief",
+            "the display stands out only {mm:.1f} mm ({ls:.1f} l) beyond a straight chain, "
+            "under {least:g} l: the model is only {width:.3g} x {depth:.3g} x {height:.3g} mm "
+            "as placed, too small for particles of {l:g} mm (check the display's height and "
+            "the model's scale)",
+            silhouette=None,
+            flat=False,
+            width=width,
+            height=height,
+            l=l,
             **fields,
         )
     if depth >= relief.straight_mm + LOW_RELIEF_EDGES * l:

@@ -260,3 +260,14 @@ def test_chainfold_plan_refuses_a_silhouette_out_of_range_in_one_line(tmp_path, 
     assert main(["plan", str(model), "--silhouette", depth, "-o", str(tmp_path / "p")]) == 2
     err = capsys.readouterr().err
     assert "silhouette depth" in err and "Traceback" not in err and len(err.splitlines()) == 1
+
+
+def test_a_display_3_mm_high_says_the_model_is_too_small_not_flat():
+    """The "3OO" typo read as a 3 mm Height: a deep model then shows nothing either."""
+    box = read_model(_stl((100.0, 60.0, 200.0)), "box.stl")
+    plan = plan_design(Design(model=box, settings=SETTINGS.with_(height=3.0)))
+    warning = next(w for w in plan.extra["warnings"] if code_of(w) == "low_relief")
+    assert not warning.fields["flat"] and "too small" in warning
+    plate = read_model(_stl((200.0, 2.0, 260.0)), "plate.stl")
+    flat = plan_design(Design(model=plate, settings=SETTINGS))
+    assert next(w for w in flat.extra["warnings"] if code_of(w) == "low_relief").fields["flat"]

@@ -136,7 +136,8 @@ _KINDS = {
         "The display stands out only {mm:.1f} mm ({ls:.1f} l) beyond straight chains: "
         "hardly anything of the model shows (it is {depth:.1f} mm deep as placed).",
         "Set *Silhouette depth (mm)* in the Model panel to {suggest:g} or more to raise its "
-        "outline off the wall, or turn the model (*Facing*) or move it onto the display.",
+        "outline off the wall, or turn the model (*Facing*), make it larger or move it onto the "
+        "display.",
     ),
 }
 
