@@ -91,7 +91,8 @@ def _figures(curve, measure, region, seen, samples, away) -> ChainFidelity:
     l = lattice.edge_length
     outside_cells = np.zeros(len(samples), dtype=bool)
     outside_cells[away] = True
-    curve_miss, worst = measure.largest(samples, outside_cells, known_outside=True)
+    path = _path_length(samples)
+    curve_miss, worst = measure.largest(samples, outside_cells, known_outside=True, path=path)
     has_region = region is not None and not region.is_empty
     if has_region and seen is None:
         seen = seen_region(region, l)
@@ -101,7 +102,7 @@ def _figures(curve, measure, region, seen, samples, away) -> ChainFidelity:
     front_miss = measure.largest(front if len(front) else curve[:1])[0]
     thick_miss = outside = worst_thick = None
     if has_region:
-        thick_miss, worst_thick = _thick_miss(seen, samples, away, measure, worst, l)
+        thick_miss, worst_thick = _thick_miss(seen, samples, away, measure, worst, l, path)
         outside = _outside(cells, lattice, region)
     return ChainFidelity(
         front_miss_mm=front_miss,
@@ -113,7 +114,7 @@ def _figures(curve, measure, region, seen, samples, away) -> ChainFidelity:
     )
 
 
-def _thick_miss(seen, samples: np.ndarray, away: np.ndarray, measure, worst: int, l: float):
+def _thick_miss(seen, samples, away, measure, worst: int, l: float, path=None):
     """(the largest miss over the thick samples, whether sample ``worst`` is thick).
 
     Only the samples ``away`` (outside every cell) can miss; one in every THICK_SAMPLE * l
@@ -129,7 +130,7 @@ def _thick_miss(seen, samples: np.ndarray, away: np.ndarray, measure, worst: int
     worst_thick = bool(thick[worst])
     if not thick.any():
         return 0.0, worst_thick
-    return measure.largest(samples, thick, known_outside=True)[0], worst_thick
+    return measure.largest(samples, thick, known_outside=True, path=path)[0], worst_thick
 
 
 #: Block sizes of the branch and bound of _CellDistance.largest, coarsest first; the last is 1.
@@ -213,7 +214,11 @@ class _CellDistance:
         return self._set.contains(points)
 
     def largest(
-        self, points: np.ndarray, mask: np.ndarray | None = None, known_outside: bool = False
+        self,
+        points: np.ndarray,
+        mask: np.ndarray | None = None,
+        known_outside: bool = False,
+        path: np.ndarray | None = None,
     ) -> tuple[float, int]:
         """(the largest distance over ``points[mask]``, the index of a point at which it is).
 
@@ -223,7 +228,8 @@ class _CellDistance:
         at their first point, and only blocks whose bound beats the best so far are split
         into smaller ones and measured again, down to single points (of equal largest
         distances, the first measured wins). ``known_outside``: the points of ``mask``
-        are known to lie outside the cells (not tested again).
+        are known to lie outside the cells (not tested again); ``path``:
+        ``_path_length(points)`` if the caller has it.
         """
         points = np.asarray(points, dtype=np.float64).reshape(-1, 2)
         which = np.arange(len(points)) if mask is None else np.flatnonzero(mask)
@@ -234,8 +240,7 @@ class _CellDistance:
             if inside.all():
                 return 0.0, int(which[0])
             which = which[~inside]
-        step = np.concatenate([[0.0], np.linalg.norm(np.diff(points, axis=0), axis=1)])
-        path = np.cumsum(step)[which]
+        path = (_path_length(points) if path is None else path)[which]
         best, best_at = -np.inf, 0
         starts, ends = np.array([0]), np.array([len(which)])
         for size in _BLOCKS:
@@ -253,6 +258,12 @@ class _CellDistance:
             if len(starts) == 0:
                 break
         return best, int(which[best_at])
+
+
+def _path_length(points: np.ndarray) -> np.ndarray:
+    """(n,) float: the length along (n, 2) points from the first to each."""
+    step = np.concatenate([[0.0], np.linalg.norm(np.diff(points, axis=0), axis=1)])
+    return np.cumsum(step)
 
 
 def distances_to_cells(points, cells, lattice: Lattice) -> np.ndarray:

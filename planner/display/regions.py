@@ -16,6 +16,7 @@ Three steps, each a plain function over shapely geometry in (u, v) mm:
 from __future__ import annotations
 
 import enum
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -377,7 +378,23 @@ def chain_curve(
     chain_index: int = 0,
 ) -> tuple[np.ndarray, tuple[str, ...], Polygon]:
     """One chain's curve (M, 2) float, its warnings and its region R (the wall-connected
-    part the curve bounds), from its (k, 2, 2) section segments."""
+    part the curve bounds), from its (k, 2, 2) section segments. An empty section (a
+    chain beside the model) gives the same region at every x: it is made once per
+    display geometry and fill, and its curve copied."""
+    if len(segments) == 0:
+        key = (settings.edge_length, settings.height, settings.bracket_standoff)
+        curve, region = _empty_section(*key, FillMode.parse(fill))
+        return curve.copy(), (), region
     shapes = assemble_section(segments, gap)
     region, warnings = chain_region(shapes, settings, fill, chain_index)
     return boundary_curve(region, settings), warnings, region
+
+
+@functools.lru_cache(maxsize=64)
+def _empty_section(edge_length: float, height: float, standoff: float, fill: FillMode):
+    """(curve, region) of a chain whose section is empty: the wall band alone."""
+    settings = DisplaySettings(edge_length=edge_length, height=height, standoff=standoff)
+    region, _ = chain_region(SectionShapes(Polygon(), ()), settings, fill)
+    curve = boundary_curve(region, settings)
+    curve.flags.writeable = False
+    return curve, region
