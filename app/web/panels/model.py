@@ -180,6 +180,7 @@ class ModelPanel:
         ctx.uploads.add(self.upload, MODEL_BYTES, self._refused)  # refused while it arrives
         self.units.on_update(self._units_changed)
         self.open_example.on_click(self._open_example)
+        self.example.on_update(lambda _: self._offer_open())
         for handle in (
             self.up,
             self.front,
@@ -205,10 +206,22 @@ class ModelPanel:
     def _refused(self, client: viser.ClientHandle, name: str, why: str) -> None:
         self.ctx.notify(client, f"Could not load {name}", why, Tone.ERROR)
 
+    def _offer_open(self) -> None:
+        """Open example is enabled only while Example names a bundled example: after an
+        upload it shows "(uploaded: ...)", and a click then had nothing to open."""
+        self.open_example.disabled = self.example.value not in self.names
+
     def _open_example(self, event: viser.GuiEvent) -> None:
         name = self.example.value
-        if name not in self.names:
-            self.ctx.notify(event.client, "Choose an example first", "", Tone.INFO, seconds=3)
+        if name not in self.names:  # a click that raced the button's disabling
+            self.ctx.notify(
+                event.client,
+                "Choose an example first",
+                f"Example shows the model loaded now, {name}; choose one of the bundled "
+                "examples in the list, then Open example",
+                Tone.INFO,
+                seconds=8,
+            )
             return
         try:
             model = read_example(name)
@@ -321,6 +334,7 @@ class ModelPanel:
         if tuple(options) != tuple(self.example.options):
             self.example.options = options
         self.example.value = value
+        self._offer_open()
 
     # -- placement ---------------------------------------------------------------
     def _placement_changed(self, event: viser.GuiEvent) -> None:
