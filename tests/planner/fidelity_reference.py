@@ -28,16 +28,23 @@ def reference_distances(points, cells, lattice: Lattice) -> np.ndarray:
     return shapely.distance(shapely.points(points)[:, None], polygons[None, :]).min(axis=1)
 
 
-def reference_fidelity(curve, cells, lattice: Lattice, region=None) -> ChainFidelity:
-    """The figures of ``planner.display.fidelity.chain_fidelity``, every sample measured."""
+def reference_fidelity(curve, cells, lattice: Lattice, region=None, worst=None) -> ChainFidelity:
+    """The figures of ``planner.display.fidelity.chain_fidelity``, every sample measured.
+
+    The worst point is the first sample of the largest curve miss, or sample ``worst``
+    (which must be one at which the miss is that largest: of equal misses the planner
+    may name another)."""
     curve = np.asarray(curve, dtype=np.float64).reshape(-1, 2)
     cells = np.asarray(cells, dtype=np.int64).reshape(-1, 3)
     l = lattice.edge_length
     samples = sample_polyline(curve, tol.ERROR_SAMPLE * l)
     ids = {tuple(c) for c in cells.tolist()}
     in_cell = np.array([tuple(c) in ids for c in lattice.cell_of(samples).tolist()], dtype=bool)
-    distance = np.where(in_cell, 0.0, reference_distances(samples, cells, lattice))
-    worst = int(np.argmax(distance))  # the first sample of the largest miss
+    distance = np.zeros(len(samples))
+    distance[~in_cell] = reference_distances(samples[~in_cell], cells, lattice)
+    if worst is None:
+        worst = int(np.argmax(distance))
+    assert distance[worst] == distance.max(), "sample worst is not one of the largest miss"
     has_region = region is not None and not region.is_empty
     seen = seen_region(region, l) if has_region else None
     line = curve if len(curve) > 1 else np.vstack([curve, curve])

@@ -7,15 +7,20 @@ vertices (5, 0), (15, 0) and (10, -h), h = 8.660254.
 from __future__ import annotations
 
 import json
+import sys
+from pathlib import Path
 
 import jsonschema
 import numpy as np
 import pytest
 import shapely
+from fidelity_reference import reference_fidelity
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import box
 
+from chainfold.assets import real_model_names, real_models_absent_reason, real_models_dir
+from chainfold.planner import tolerances as tol
 from chainfold.planner.display.chain_plans import ChainCurve, plan_chains
 from chainfold.planner.display.fidelity import (
     chain_fidelity,
@@ -23,7 +28,7 @@ from chainfold.planner.display.fidelity import (
     front_profile,
     thick_points,
 )
-from chainfold.planner.display.strips import seen_region
+from chainfold.planner.display.strips import curve_region, seen_region
 from chainfold.planner.files import dumps_plan, plan_from_dict, plan_to_dict, read_plan_schema
 from chainfold.planner.lattice.grid import Lattice
 from chainfold.planner.lattice.metrics import sample_polyline
@@ -167,3 +172,101 @@ def test_curve_miss_is_the_largest_distance_of_any_sample(steps, keep):
     samples = sample_polyline(curve, 0.01 * L)
     expected = distances_to_cells(samples, cells, plan.lattice).max()
     assert figures.curve_miss_mm == pytest.approx(expected, abs=1e-9)
+
+
+# -- the fast figures against the straightforward reference (fidelity_reference.py) ------
+
+
+def assert_same_figures(curve, cells, lattice, region=None):
+    """chain_fidelity's figures equal the reference's, exactly; of equal largest curve
+    misses the planner may name another sample as the worst (the reference takes it)."""
+    fast = chain_fidelity(curve, cells, lattice, region)
+    samples = sample_polyline(curve, tol.ERROR_SAMPLE * lattice.edge_length)
+    at = np.flatnonzero(np.all(samples == fast.worst_point, axis=1))
+    assert len(at), "the worst point is not a curve sample"
+    ref = reference_fidelity(curve, cells, lattice, region, worst=int(at[0]))
+    assert fast.as_dict() == ref.as_dict()
+    assert fast.worst_thick == ref.worst_thick
+    np.testing.assert_array_equal(fast.worst_point, ref.worst_point)
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    steps=st.lists(st.tuples(st.floats(-25, 25), st.floats(-25, 0)), min_size=1, max_size=25),
+    keep=st.floats(0, 1),
+    with_region=st.booleans(),
+)
+def test_the_fast_figures_equal_the_reference_on_random_chains(steps, keep, with_region):
+    """Property: for a random curve from S0, any leading part of its planned cells and
+    its region (the curve closed behind the wall) or none, every figure is the
+    straightforward reference's."""
+    curve = np.vstack([[10.0, 0.0], 10.0 + np.cumsum(np.array(steps), axis=0)])
+    curve[1:, 1] = np.minimum(curve[1:, 1], -0.5)
+    try:
+        plan = plan_curve(curve, L)
+    except ValueError:
+        return  # a curve the rule refuses (e.g. along the rung towards the wall)
+    cells = plan.cells[: int(keep * len(plan.cells))]
+    region = None
+    if with_region:
+        settings_ = DisplaySettings(chains=1, height=float(-curve[:, 1].min()) + 1.0)
+        try:
+            region = curve_region(curve, settings_)
+        except (ValueError, shapely.errors.GEOSException):
+            return
+    assert_same_figures(curve, cells, plan.lattice, region)
+
+
+def _sliced_model_figures(meshes, settings_):
+    """Every chain_fidelity call plan_chains makes for ``meshes`` (LoadedMesh), memo emptied."""
+    from chainfold.planner.display import chain_plans
+    from chainfold.planner.display.chain_memo import MEMO
+    from chainfold.planner.display.placement import Placement
+    from chainfold.planner.display.stages import chain_curves, place_model
+
+    calls = []
+
+    def recorded(*args):
+        calls.append(args)
+        return chain_fidelity(*args)
+
+    original = chain_plans.chain_fidelity
+    chain_plans.chain_fidelity = recorded
+    try:
+        for loaded in meshes:
+            placed = place_model(loaded, Placement(fit="size"), settings_)
+            MEMO.clear()
+            plan_chains(chain_curves(placed.vertices, placed.faces, settings_), settings_)
+    finally:
+        chain_plans.chain_fidelity = original
+    return calls
+
+
+def test_the_fast_figures_equal_the_reference_on_sliced_models(tmp_path):
+    """Every chain of the bundled models and of a built facade relief (a flat back,
+    pilasters, recesses), as the planner measures it, against the reference."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "mesh"))
+    import built_models
+
+    from chainfold.planner.files import load_mesh
+    from chainfold.planner.files.models import example_names, read_example
+
+    meshes = [read_example(name).loaded for name in example_names()]
+    meshes.append(load_mesh(str(built_models.relief_file(tmp_path / "relief.stl"))))
+    settings_ = DisplaySettings(chains=12, pitch=20.0, particles_per_chain=160, height=300.0)
+    calls = _sliced_model_figures(meshes, settings_)
+    assert len(calls) > len(meshes) * 4
+    for curve, cells, lattice, region, _ in calls:
+        assert_same_figures(curve, cells, lattice, region)
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not real_model_names(), reason=real_models_absent_reason() or "")
+def test_the_fast_figures_equal_the_reference_on_the_real_models():
+    from chainfold.planner.files import load_mesh
+
+    settings_ = DisplaySettings(chains=8, pitch=30.0, particles_per_chain=160, height=300.0)
+    for name in real_model_names():
+        calls = _sliced_model_figures([load_mesh(str(real_models_dir() / name))], settings_)
+        for curve, cells, lattice, region, _ in calls:
+            assert_same_figures(curve, cells, lattice, region)
