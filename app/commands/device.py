@@ -11,12 +11,15 @@ bound (docs/protocol.md "The exchange").
 from __future__ import annotations
 
 import json
+import math
 import sys
+import time
 from pathlib import Path
 
 from chainfold.hardware.driver.device_profile import read_device_profile, write_device_profile
 from chainfold.hardware.driver.job import JobProgress
 from chainfold.hardware.driver.localize import LocalizeMethod
+from chainfold.hardware.driver.progress import done_line, progress_line, timing_text
 from chainfold.hardware.driver.session import DeviceSession
 from chainfold.hardware.settings import DriverSettings, MotorSpeed
 from chainfold.planner.errors import InputError
@@ -68,8 +71,54 @@ def _say(text: str) -> None:
     print(text, file=sys.stderr, flush=True)
 
 
-def _job_line(progress: JobProgress) -> None:
-    _say(f"[{progress.completed_runs}/{progress.total_runs}] {progress.message}")
+class _Progress:
+    """Progress lines of one counted step on stderr, at most one a second (and the last):
+    done of total, time left and the real display's time (hardware/driver/progress.py,
+    the app's wording)."""
+
+    INTERVAL_S = 1.0
+
+    def __init__(self, session: DeviceSession, label: str, unit: str) -> None:
+        self.session, self.label, self.unit = session, label, unit
+        self.started = time.monotonic()
+        self.device_start = self._clock()
+        self._last = -math.inf
+
+    def _clock(self) -> float | None:
+        rig = self.session.rig
+        return rig.controller.last_time_ms if rig is not None else None
+
+    def device_ms(self) -> float | None:
+        now = self._clock()
+        return None if now is None or self.device_start is None else now - self.device_start
+
+    def elapsed(self) -> float:
+        return time.monotonic() - self.started
+
+    def step(self, done: int, total: int | None) -> None:
+        now = time.monotonic()
+        if now - self._last >= self.INTERVAL_S:  # the last line is ``done``'s
+            self._last = now
+            line = progress_line(
+                self.label, done, total, self.unit, self.elapsed(), self.device_ms()
+            )[1]
+            _say(line)
+
+    def job(self, progress: JobProgress) -> None:
+        """A fold's runs: "[3/12] run 3 of 12 done: ... — 2.1 s, about 6.3 s left (...)"."""
+        fraction = progress.fraction if progress.total_runs else None
+        timing = timing_text(fraction, self.elapsed(), self.device_ms())
+        _say(f"[{progress.completed_runs}/{progress.total_runs}] {progress.message} — {timing}")
+
+    def done(self, what: str) -> None:
+        _say(done_line(what, self.elapsed(), self.device_ms()))
+
+
+def _discover(session: DeviceSession) -> list[list[str]]:
+    steps = _Progress(session, "Discovering", "buses")
+    buses = session.discover(on_step=steps.step)
+    steps.done(f"discovered: {sum(len(b) for b in buses)} switches on {len(buses)} buses")
+    return buses
 
 
 def _chains_out(session: DeviceSession) -> list[dict]:
@@ -136,15 +185,17 @@ def _act(session: DeviceSession, args, plan) -> dict:
         session.stop()
         return {"stopped": True, **session.status()}
     if args.action == "discover":
-        buses = session.discover()
+        buses = _discover(session)
         return {"roms": [rom for bus in buses for rom in bus], "buses": buses}
     if args.action == "fold":
         session.check_unfolded()  # before anything heats a strap
-    session.discover()
+    _discover(session)
     for note in session.notes:  # a device profile that does not fit the display
         _say(f"warning: {note}")
     if args.action == "localize":
-        report = session.localize(args.method, progress=_say, force=True)
+        steps = _Progress(session, "Localizing", "probes")
+        report = session.localize(args.method, progress=_say, force=True, on_step=steps.step)
+        steps.done(f"localized: {report.probes} probes")
         return {
             "chains": session.chains(),
             "method": report.method.value,
@@ -160,11 +211,17 @@ def _act(session: DeviceSession, args, plan) -> dict:
             "t_sma_min_ms": calibration.t_sma_min_ms,
         }
     if args.action == "unfold":
+        unfolding = _Progress(session, "Unfolding", "")
         took = session.unfold()
+        unfolding.done("unfolded")
         return {"chains": _chains_out(session), "time_ms": round(took, 3)}
-    session.localize(args.method, progress=_say)
+    localizing = _Progress(session, "Localizing", "probes")
+    if session.localize(args.method, progress=_say, on_step=localizing.step) is not None:
+        localizing.done("localized")
     _say(f"folding {args.plan}")
-    job = session.fold(plan, on_progress=_job_line)
+    runs = _Progress(session, "Folding", "runs")
+    job = session.fold(plan, on_progress=runs.job)
+    runs.done(f"folded: {len(job.timings)} runs")
     return {
         "chains": _chains_out(session),
         "runs": len(job.timings),

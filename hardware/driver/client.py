@@ -72,6 +72,7 @@ class Controller:
 
     def __init__(self, link: Link) -> None:
         self.link = link
+        self.last_time_ms: float | None = None  # the device clock at the last STATUS
 
     def hello(self) -> DeviceInfo:
         """The capability/version handshake; raises ProtocolMismatch for a foreign device.
@@ -146,7 +147,7 @@ class Controller:
     def status(self) -> DeviceStatus:
         fields = self.link.command(Command.STATUS).field_map()
         try:
-            return DeviceStatus(
+            status = DeviceStatus(
                 float(fields["t"]),
                 BusMode(fields["bus"]),
                 MotorMode(fields["motor"]),
@@ -154,6 +155,8 @@ class Controller:
             )
         except (KeyError, ValueError):
             raise DeviceFault(f"unreadable STATUS reply {fields}") from None
+        self.last_time_ms = status.time_ms
+        return status
 
     def time_ms(self) -> float:
         return self.status().time_ms

@@ -104,19 +104,22 @@ class FoldJob:
             run = self.runs[self.completed]
             folds = sum(len(v) for v in run.values())
             self._report(
-                JobState.RUNNING, f"run {self.completed + 1}/{total}: folding {folds} particle(s)"
+                JobState.RUNNING,
+                f"run {self.completed + 1} of {total}: folding {folds} particle(s)",
             )
             try:
                 timing = fold_operation(self.rig, run, self.plan.edge_length)
             except BaseException as error:
-                self._report(JobState.FAILED, f"run {self.completed + 1}/{total} failed: {error}")
+                self._report(
+                    JobState.FAILED, f"run {self.completed + 1} of {total} failed: {error}"
+                )
                 raise
             self.timings.append(timing)
             self.completed += 1
             self._report(
                 JobState.RUNNING,
-                f"run {self.completed}/{total} done in {timing.time_ms:.0f} ms "
-                f"(k={timing.switches})",
+                f"run {self.completed} of {total} done: {timing.switches} switch write(s), "
+                f"{timing.time_ms / 1000:.1f} s on the display's clock",
             )
         self._report(JobState.DONE, f"{total} run(s) done")
         return self.progress

@@ -147,6 +147,7 @@ def localize(
     raises ``ChainBroken`` (the chains that did are kept, localized).
     ``on_step(probes, expected)`` (optional) is called after each probe; ``expected``
     is about the number the method needs (``expected_probes``, a mean over orders).
+    Without it, ``progress`` hears the count every 25 probes.
     """
     if not rig.chains:
         discover(rig)
@@ -161,8 +162,8 @@ def localize(
     def probe(tests: dict[int, Probe]) -> dict[int, float]:
         nonlocal count
         count += 1
-        if progress is not None and count % 25 == 0:
-            progress(f"localize ({method.value}): {count} probes")
+        if progress is not None and on_step is None and count % 25 == 0:
+            progress(f"localizing: {count} probes so far")
         currents = _probe(rig, tests)
         if on_step is not None:
             on_step(count, expected)

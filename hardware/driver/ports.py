@@ -20,7 +20,9 @@ class PortChoice:
     virtual: bool
 
 
-def virtual_chain_url(chains: int = 1, particles: int = 3, seed: int = 0, speed: str = "1") -> str:
+def virtual_chain_url(
+    chains: int = 1, particles: int = 3, seed: int = 0, speed: str = "max"
+) -> str:
     """The ``chainfoldsim://`` URL of an in-process virtual chain."""
     return f"{URL_SCHEME}://?chains={chains}&particles={particles}&seed={seed}&speed={speed}"
 

@@ -123,7 +123,7 @@ def test_a_true_device_profile_order_is_kept_and_its_check_heats_nothing(tmp_pat
         folded = device(pty, "--device-profile", str(profile), "fold", str(plan))
         state = read_state(state_file)
     assert folded.returncode == 0, folded.stderr
-    assert "warning" not in folded.stderr and "localize (" not in folded.stderr
+    assert "warning" not in folded.stderr and "Localizing" not in folded.stderr
     assert state["chains"][0]["particles"] == list("LRLS")
     # no localization ran and the check drew nothing: the straight particle never heated
     assert state["chains"][0]["heat_peak"][3] == 0

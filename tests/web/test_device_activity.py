@@ -38,7 +38,11 @@ def test_an_uncounted_step_is_indeterminate_with_its_latest_message():
 def test_the_share_never_leaves_0_to_100(done, total, elapsed):
     percent, text = activity_text(Activity("Localizing", 0.0, done, total, "probes"), elapsed)
     assert 0.0 <= percent <= 100.0
-    assert text.startswith(f"Localizing: {min(done, total)} of {total} probes")
+    if done <= total:
+        assert text.startswith(f"Localizing: {done} of {total} probes")
+    else:  # past the estimate: no share, no time left, the estimate named
+        assert text.startswith(f"Localizing: {done} probes (about {total} expected)")
+        assert "left" not in text
 
 
 def test_seconds_text():

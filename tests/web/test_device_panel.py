@@ -92,12 +92,9 @@ def test_connect_discover_localize_push_unfold(app, panel, notes):
     assert panel.wait_idle(60)
     runs = len(plan.effective_schedule())
     assert panel.progress.value == pytest.approx(100.0)
-    assert panel.progress_text.content.startswith(f"Run {runs} of {runs} — ")
-    assert "done" in panel.progress_text.content
-    assert (
-        panel.progress_text.content.endswith(f"Folded: {runs} runs, ")
-        or "Folded: " in panel.progress_text.content
-    )
+    # the end names the runs, the wall time and what the real display takes
+    assert panel.progress_text.content.startswith(f"Folded: {runs} runs, done in ")
+    assert "(the real display: about " in panel.progress_text.content
     # Judged by the driver's known state, not the panel's own text only:
     known = panel.device.snapshot().particles
     assert [list(p) for p in known] == [list(c.folds) for c in plan.chains]
@@ -225,7 +222,8 @@ def test_localize_shows_its_probes_moving_with_an_eta_and_the_status_line(app, p
     moving = [t for t in dict.fromkeys(seen) if t.startswith("Localizing: ")]
     assert len(moving) >= 3, seen[-5:]  # the count moves while it runs
     # the total is the driver's estimate, fixed before the first probe
-    totals = {re.search(r" of (\d+) probes — ", t).group(1) for t in moving}
+    # (past the estimate the line says so: "... probes (about N expected) — ...")
+    totals = {re.search(r" (?:of |\(about )(\d+)", t).group(1) for t in moving}
     assert len(totals) == 1 and 20 <= int(totals.pop()) <= 60, moving
     assert any("left" in t for t in moving), moving  # an ETA once some are done
     assert any(s.endswith("· localizing") for s in status), status[-3:]

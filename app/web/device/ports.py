@@ -17,9 +17,12 @@ __all__ = ["SPEEDS", "port_choices", "url_for"]
 
 #: Choices of the virtual chain's speed (simulated ms per real ms).
 SPEEDS = ("1", "10", "100", "max")
+#: The default: no waiting (the default display discovers and localizes in seconds; the
+#: panel shows what the real display would take beside it).
+DEFAULT_SPEED = "max"
 
 
-def port_choices(chains: int, particles: int, speed: str = "1") -> list[PortChoice]:
+def port_choices(chains: int, particles: int, speed: str = DEFAULT_SPEED) -> list[PortChoice]:
     """Every port a display can be reached on, the virtual chain first (the default)."""
     if speed not in SPEEDS:
         raise InputError(f"virtual speed must be one of {', '.join(SPEEDS)}, got {speed!r}")

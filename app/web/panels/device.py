@@ -24,7 +24,7 @@ from chainfold.app.web.context import AppContext, Tone
 from chainfold.app.web.design.session import PlanResult
 from chainfold.app.web.device.activity import Activity, activity_text
 from chainfold.app.web.device.messages import STOPPED_BODY, ended
-from chainfold.app.web.device.ports import SPEEDS, port_choices, url_for
+from chainfold.app.web.device.ports import DEFAULT_SPEED, SPEEDS, port_choices, url_for
 from chainfold.app.web.device.state import (
     Control,
     DeviceUiState,
@@ -38,9 +38,9 @@ from chainfold.app.web.scene.device_view import (
     chains_markdown,
     device_chains,
     known_state_markdown,
-    progress_text,
 )
 from chainfold.hardware.driver.job import JobProgress, JobState
+from chainfold.hardware.driver.progress import done_line
 from chainfold.hardware.driver.session import DeviceSession
 from chainfold.hardware.errors import DeviceError
 from chainfold.planner.errors import ChainfoldError
@@ -73,7 +73,7 @@ _DONE = {
     Operation.UNFOLD: "Unfolded",
 }
 #: What a step counts (Activity.unit).
-_UNITS = {Operation.DISCOVER: "buses", Operation.LOCALIZE: "probes"}
+_UNITS = {Operation.DISCOVER: "buses", Operation.LOCALIZE: "probes", Operation.FOLD: "runs"}
 
 
 class DevicePanel:
@@ -89,11 +89,12 @@ class DevicePanel:
         self._last_progress = 0.0
         self._drawn_runs = -1
         settings = ctx.session.design.settings
-        self._choices = port_choices(settings.chains, settings.particles_per_chain, "10")
+        self._choices = port_choices(settings.chains, settings.particles_per_chain, DEFAULT_SPEED)
         self.window = StatusWindow(gui)
         self.stop_button = self.window.stop
         self.progress, self.progress_text = self.window.bar, self.window.text
         self._activity: Activity | None = None
+        self._device_start: float | None = None  # the device clock when the step began
         self._doing: str | None = None
         with gui.add_folder("Device", expand_by_default=False):
             self.port = gui.add_dropdown(
@@ -104,8 +105,9 @@ class DevicePanel:
             self.speed = gui.add_dropdown(
                 "Virtual speed",
                 options=SPEEDS,
-                initial_value="10",
-                hint="Simulated ms per real ms of the virtual chain (max: no waiting)",
+                initial_value=DEFAULT_SPEED,
+                hint="Simulated ms per real ms of the virtual chain (max: no waiting, the "
+                "default; the real display's time is shown beside the progress)",
             )
             self.connect_button = gui.add_button(
                 "Connect", icon=viser.Icon.PLUG_CONNECTED, hint="Open the port and shake hands"
@@ -261,8 +263,7 @@ class DevicePanel:
     def pause(self, client: viser.ClientHandle | None = None) -> None:
         if self._transition(lambda s: s.pause(), client):
             self._pause.set()
-            pausing = self.progress_text.content + "\n\nPausing after the current run..."
-            self.window.show(self.progress.value, pausing)
+            self._noted("Pausing after the current run...")
 
     def resume(self, client: viser.ClientHandle | None = None) -> None:
         if self._transition(lambda s: s.resume(), client):
@@ -365,7 +366,7 @@ class DevicePanel:
         snapshot = self._session.snapshot()
         self.chains_text.content = chains_markdown(chains, snapshot.localized)
         rungs = sum(len(c) for c in chains)
-        return f"{rungs} switches on {len(chains)} buses"
+        return self._done(f"{rungs} switches on {len(chains)} buses")
 
     def _localize_work(self) -> str:
         report = self._session.localize(progress=self._noted, on_step=self._stepped)
@@ -378,7 +379,7 @@ class DevicePanel:
             f"{text}\n\nLocalized by {report.method}: {report.probes} probes, "
             f"{report.switch_writes} switch writes, {report.time_ms / 1000:.1f} s device time."
         )
-        return f"{report.probes} probes, {report.time_ms / 1000:.1f} s device time"
+        return self._done(f"{report.probes} probes")
 
     def _calibrate_work(self) -> str:
         result = self._session.calibrate(progress=self._noted)
@@ -391,8 +392,8 @@ class DevicePanel:
         job = self._session.fold(
             plan, on_progress=self._progressed, pause=self._pause, abort=self._abort
         )
-        self._show_progress(job.progress)
-        return f"{job.progress.total_runs} runs, {job.progress.time_ms / 1000:.1f} s device time"
+        self._progressed(job.progress)
+        return self._done(f"{job.progress.total_runs} runs")
 
     def _unfold_work(self) -> str:
         took = self._session.unfold()
@@ -400,26 +401,44 @@ class DevicePanel:
 
     # -- progress and display --------------------------------------------------------------
     def _progressed(self, progress: JobProgress) -> None:
-        """The job's progress callback (worker thread): throttled GUI updates, a redraw per run."""
-        now = time.monotonic()
+        """The job's progress callback (worker thread): the runs done as the step's count
+        (time left, the real display's time: ``activity_text``), a redraw per run."""
         final = progress.state in (JobState.DONE, JobState.PAUSED, JobState.ABORTED)
-        if final or now - self._last_progress >= PROGRESS_INTERVAL_S:
-            self._last_progress = now
-            self._show_progress(progress)
-            if progress.completed_runs != self._drawn_runs:
-                self._drawn_runs = progress.completed_runs
-                self.draw_known()
-
-    def _show_progress(self, progress: JobProgress) -> None:
-        percent, text = progress_text(progress)
-        self.window.show(percent, text)
+        with self._lock:
+            if self._activity is not None:
+                self._activity = self._activity.step(
+                    progress.completed_runs, progress.total_runs, self._device_ms()
+                ).noted(progress.message)
+        self._tick(force=final)
         self._set_doing(f"folding run {progress.completed_runs} of {progress.total_runs}")
+        if progress.completed_runs != self._drawn_runs:
+            self._drawn_runs = progress.completed_runs
+            self.draw_known()
+
+    def _device_ms(self) -> float | None:
+        """The device clock's time since the running step began (None: not known)."""
+        session = self._session
+        rig = session.rig if session is not None else None
+        now = rig.controller.last_time_ms if rig is not None else None
+        if now is None or self._device_start is None:
+            return None
+        return now - self._device_start
+
+    def _done(self, what: str) -> str:
+        """The end of a step: what it did, its wall time, the real display's time."""
+        with self._lock:
+            started = self._activity.started if self._activity is not None else None
+        elapsed = time.monotonic() - started if started is not None else 0.0
+        return done_line(what, elapsed, self._device_ms())
 
     # -- long steps without a job: text, bar and ETA (device.activity) ------------------------
     def _begin(self, operation: Operation) -> None:
         label = _DOING.get(operation)
         self._set_doing(label.lower() if label else None)
-        if operation is Operation.FOLD or label is None:
+        session = self._session
+        rig = session.rig if session is not None else None
+        self._device_start = rig.controller.last_time_ms if rig is not None else None
+        if label is None:
             return
         with self._lock:
             self._activity = Activity(label, time.monotonic(), unit=_UNITS.get(operation, ""))
@@ -430,17 +449,16 @@ class DevicePanel:
         with self._lock:
             had, self._activity = self._activity is not None, None
         self._set_doing(None)
-        if had:
+        if had or last:
             self.window.done(last)
-        elif last and self.progress.visible:  # a fold: its last run line stays, then the end
-            self.window.show(self.progress.value, f"{self.progress_text.content}\n\n{last}")
 
     def _stepped(self, done: int, total: int | None) -> None:
         """A driver step (worker thread): record it; the ticker shows it."""
+        device_ms = self._device_ms()
         with self._lock:
             if self._activity is not None:
-                self._activity = self._activity.step(done, total)
-        self._tick()
+                self._activity = self._activity.step(done, total, device_ms)
+        self._tick(force=total is not None and done == total)
 
     def _noted(self, message: str) -> None:
         with self._lock:
