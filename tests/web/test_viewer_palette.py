@@ -137,7 +137,7 @@ def test_particle_colours_of_different_roles_stay_apart_for_colour_blind_viewers
 
 
 def test_overflow_is_far_from_the_device_state_colour():
-    # it was a purple 16 Delta E from the device's L purple (130, 40, 160) vs (128, 64, 170)
+    # the overflow R purple (130, 40, 160) was 10 Delta E from the device's L (128, 64, 170)
     for over in geo.MISS_COLORS["overflow"].values():
         for vision in CVD:
             assert delta_e(over, DEVICE_COLORS["L"], vision) >= 20, vision
