@@ -376,7 +376,7 @@ class SceneView:
             box = self._beside_box()
         if box is None:
             return None
-        lo, hi = box
+        lo, hi, _ = box
         return np.array([[(lo, hi)[i >> k & 1][k] for k in range(3)] for i in range(8)], float)
 
     def _show_surface(self) -> None:
@@ -407,15 +407,16 @@ class SceneView:
         placed = scale * sent[0].astype(np.float64) @ rotation.T + position
         return placed.min(axis=0), placed.max(axis=0)
 
-    def _beside_box(self) -> tuple[np.ndarray, np.ndarray] | None:
-        """(lo, hi) (3,) mm of the model's copy beside the display, or None when not shown."""
+    def _beside_box(self) -> tuple[np.ndarray, np.ndarray, float] | None:
+        """(lo, hi (3,) mm, X shift) of the model's copy beside the display, or None when
+        it is not shown."""
         if not (self.options.viewer and self.options.beside) or self._plan is None:
             return None
         box = self._placed_model_box()
         if box is None:
             return None
-        shift = np.array([beside_shift(self._plan, *box), 0.0, 0.0])
-        return box[0] + shift, box[1] + shift
+        shift = beside_shift(self._plan, *box)
+        return box[0] + (shift, 0.0, 0.0), box[1] + (shift, 0.0, 0.0), shift
 
     def _show_beside(self) -> None:
         box = self._beside_box()
@@ -436,8 +437,7 @@ class SceneView:
             )
             self._beside_sent = sent
         rotation, scale, position = self._model_pose
-        shift = beside_shift(self._plan, *self._placed_model_box())
-        self._set_node("/viewer/model", rotation, scale, position + np.array([shift, 0.0, 0.0]))
+        self._set_node("/viewer/model", rotation, scale, position + np.array([box[2], 0.0, 0.0]))
 
     # -- helpers --------------------------------------------------------------
     def _add_chain_mesh(self, name, x, quads, colors) -> None:
