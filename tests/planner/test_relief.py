@@ -271,3 +271,19 @@ def test_a_display_3_mm_high_says_the_model_is_too_small_not_flat():
     plate = read_model(_stl((200.0, 2.0, 260.0)), "plate.stl")
     flat = plan_design(Design(model=plate, settings=SETTINGS))
     assert next(w for w in flat.extra["warnings"] if code_of(w) == "low_relief").fields["flat"]
+
+
+def test_chainfold_plan_of_a_project_keeps_its_silhouette_and_the_option_overrides_it(
+    tmp_path, capsys, plate
+):
+    project = tmp_path / "flat.json"
+    design = Design(model=plate, settings=SETTINGS, silhouette=40.0)
+    project.write_text(json.dumps(project_to_dict(design)))
+    out = tmp_path / "plan.json"
+    assert main(["plan", str(project), "-o", str(out)]) == 0
+    assert json.loads(out.read_text())["source"]["silhouette_mm"] == 40.0
+    assert main(["plan", str(project), "--silhouette", "60", "-o", str(out)]) == 0
+    data = json.loads(out.read_text())
+    assert data["source"]["silhouette_mm"] == 60.0
+    assert abs(data["relief"]["front_mm"] - 60.0) <= L
+    capsys.readouterr()
