@@ -25,6 +25,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 import trimesh
@@ -111,8 +112,10 @@ class PlacedModel:
     silhouette: float | None = None
     model_mm: tuple[float, float, float] | None = None
 
+    @cached_property
     def model_size(self) -> tuple[float, float, float]:
-        """(width X, depth Y, height Z) of the model's placed bounding box, mm."""
+        """(width X, depth Y, height Z) of the model's placed bounding box, mm (found once:
+        the app re-plans one placed model many times)."""
         if self.model_mm is not None:
             return self.model_mm
         extent = np.ptp(self.vertices, axis=0) if len(self.vertices) else np.zeros(3)
@@ -692,7 +695,7 @@ def with_relief(plan: DisplayPlan, placed: PlacedModel | None) -> DisplayPlan:
     """The plan with its visible relief (``extra["relief"]``, planner.display.relief), and
     the low-relief warning among the display's warnings when a model (``placed``) shows
     less than two particle edges of relief."""
-    model = None if placed is None else placed.model_size()
+    model = None if placed is None else placed.model_size
     silhouette = None if placed is None else placed.silhouette
     relief = plan_relief(plan, model, silhouette)
     if relief is None:
