@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import functools
 from dataclasses import dataclass
 
 from chainfold.hardware.driver.link import Link
@@ -207,6 +208,12 @@ class Controller:
                 self.link.emergency_stop()
 
 
+@functools.lru_cache(maxsize=1 << 16)
+def _access_token(data: bytes, count: int) -> str:
+    """One OW_ACCESS argument: the bytes to write as hex, a colon, the bytes to read."""
+    return f"{data.hex().upper()}:{count}"
+
+
 class LinkMaster:
     """A ``onewire.OneWireMaster`` for bus ``index`` of a controller; with ``access`` (the
     controller announced the extension) it also offers ``access``: OW_ACCESS frames."""
@@ -230,7 +237,7 @@ class LinkMaster:
         frame: list[str] = []
         room = MAX_FRAME - len(f"9999 {Command.OW_ACCESS.value} {self.index}") - len("*CCCC")
         for data, count in accesses:
-            token = f"{data.hex().upper()}:{count}"
+            token = _access_token(data, count)
             if frame and (len(frame) == most or room < len(token) + 1):
                 out += self._access_frame(frame)
                 frame = []

@@ -13,6 +13,7 @@ sees the same bytes either way; ``write_latches`` and ``search`` use it where of
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterator, Sequence
 from typing import Protocol
 
@@ -116,14 +117,24 @@ def _selector(rom: RomId | None) -> bytes:
     return bytes([SKIP_ROM]) if rom is None else bytes([MATCH_ROM]) + rom.data
 
 
+@functools.lru_cache(maxsize=1 << 16)
 def latch_access(rom: RomId | None, latch: ds2413.Latch) -> Access:
     """The transaction that sets one DS2413's latches (``rom`` None: every switch, Skip
     ROM): select, PIO Access Write, then read the confirmation and the status byte."""
     return _selector(rom) + ds2413.write_bytes(latch), 2
 
 
+@functools.lru_cache(maxsize=16)
+def _plain_confirmation(latch: ds2413.Latch) -> bytes:
+    """AA and the status byte of a switch holding ``latch`` whose pins read as its latches."""
+    a, b = int(not latch.upper), int(not latch.lower)
+    return bytes((ds2413.CONFIRM, ds2413.status_byte(a, a, b, b)))
+
+
 def _confirmed(rom: RomId | None, latch: ds2413.Latch, presence: bool, answer: bytes):
     """The latch a switch confirmed for a PIO write, or DeviceFault."""
+    if presence and answer == _plain_confirmation(latch):
+        return latch  # the common answer, decoded once (the checks below pass on it)
     if not presence:
         raise DeviceFault("no presence pulse on the 1-Wire bus")
     confirm, status = answer

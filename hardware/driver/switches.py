@@ -40,15 +40,22 @@ class SwitchBank:
     def __init__(self) -> None:
         self.known: dict[RomId, Latch | None] = {}
         self.unsettled: set[RomId] = set()
-        self._covered: dict[int, Mapping] = {}  # rung orders whose every rung is known
+        # rung orders (a bus's) whose every rung is known -> (order, its unsettled rungs)
+        self._covered: dict[int, tuple[Mapping, set[RomId]]] = {}
+        self._local: dict[RomId, set[RomId]] = {}  # rung -> its order's unsettled set
         self.writes = 0  # switch writes since construction
 
     def _record(self, rom: RomId, latch: Latch | None) -> None:
         self.known[rom] = latch
+        local = self._local.get(rom)
         if latch == ds2413.OFF:
             self.unsettled.discard(rom)
+            if local is not None:
+                local.discard(rom)
         else:
             self.unsettled.add(rom)
+            if local is not None:
+                local.add(rom)
 
     def forget(self, roms: Sequence[RomId]) -> None:
         """The latches of ``roms`` are unknown from now on (the next plan writes them)."""
@@ -89,13 +96,17 @@ class SwitchBank:
         """``changes`` of the configuration that sets the nodes ``upper`` / ``lower`` of the
         rungs ``order`` (rung -> its index) HIGH and every other one LOW, in rung order:
         looks only at those rungs and the unsettled ones, not at every rung."""
-        rungs = (upper | lower | self.unsettled) & order.keys()
-        if self._covered.get(id(order)) is not order:  # a rung never seen is unknown
-            missing = order.keys() - self.known.keys()
-            if missing:
-                rungs |= missing
-            else:
-                self._covered[id(order)] = order  # every rung seen: known ones stay known
+        covered = self._covered.get(id(order))
+        if covered is None or covered[0] is not order:
+            missing = order.keys() - self.known.keys()  # a rung never seen is unknown
+            rungs = (upper | lower | self.unsettled) & order.keys() | missing
+            if not missing:  # every rung seen (known ones stay known): its own unsettled set
+                local = self.unsettled & order.keys()
+                self._covered[id(order)] = (order, local)
+                for rom in order:
+                    self._local[rom] = local
+        else:
+            rungs = (upper | lower) & order.keys() | covered[1]
         out = []
         for rom in sorted(rungs, key=order.__getitem__):
             latch = Latch(upper=rom in upper, lower=rom in lower)

@@ -129,6 +129,7 @@ class SimChain:
         self.powered = False
         self._flowing = np.zeros((self.count, 2))  # mA through each strap in this phase
         self._flows: list[tuple[int, int]] = []  # the straps with current in this phase
+        self._drawn = 0.0  # their current, mA
         self._rung_of = {id(node): i for i, node in enumerate(nodes)}
         self._steady_per_ma2 = float(steady_heat(profile, 1.0))  # h_inf per mA squared
         self._hot: set = set()  # nodes with a latch 0 (only their particles can heat)
@@ -171,7 +172,7 @@ class SimChain:
 
     def drawn_ma(self) -> float:
         """The chain's current now: every strap heating in this power phase (0 unpowered)."""
-        return float(self._flowing.sum()) if self.powered else 0.0
+        return self._drawn if self.powered else 0.0
 
     def heat_for(self, dt_ms: float, powered: bool) -> None:
         """``dt_ms`` pass with the bus powered or in data mode. A power phase starts with
@@ -212,6 +213,7 @@ class SimChain:
         for p, k in flows:
             self._evaluate(p, k)
         self._flowing, self._flows = flowing, flows
+        self._drawn = float(sum(flowing[p, k] for p, k in flows))
         self._read_at = -1.0
 
     def _settle_flows(self) -> None:

@@ -39,6 +39,8 @@ class SimConfig:
     without waiting, as fast as the host asks. ``bus_model``: the transaction-level
     1-Wire buses (default) or the bit-level ones. ``access``: the controller offers the
     ``OW_ACCESS`` extension (docs/protocol.md); False plays a controller without it.
+    ``direct``: at speed max the in-process port hands the host's commands over as
+    objects (hardware/sim/protocol_chainfoldsim.py); False sends bytes as a pty does.
     The physical constants come from ``profile`` (the seed paper's by default):
     reset times, t_config (charged per 1-Wire byte as t_config / 15: one switch
     is a reset pulse and the 14 bytes of a Match-ROM PIO write), the straps' current
@@ -68,6 +70,7 @@ class SimConfig:
     host_quiet_ms: float = float(HOST_QUIET_MS)
     bus_model: BusModel = BusModel.TRANSACTIONS
     access: bool = True
+    direct: bool = True  # the in-process port hands commands over as objects (speed max)
 
     def __post_init__(self) -> None:
         if not (isinstance(self.chains, int) and 1 <= self.chains <= MAX_CHAINS):
@@ -133,14 +136,15 @@ def config_from_url(url: str) -> tuple[SimConfig, str | None]:
     Keys: chains, particles, seed, speed (a number or ``max``, the default), fault
     (repeatable, KIND:VALUE), state (a state-file path), edge, profile, scatter,
     partial-unfold, strap-spread (1: every strap's resistance drawn within the
-    tolerance), bus (``transactions`` or ``bits``), access (0: no ``OW_ACCESS``).
+    tolerance), bus (``transactions`` or ``bits``), access (0: no ``OW_ACCESS``),
+    direct (0: commands go through bytes in process too, as over a pty).
     """
     parts = urlsplit(url)
     if parts.scheme != URL_SCHEME:
         raise InputError(f"expected a {URL_SCHEME}:// URL, got {url!r}")
     options = parse_qs(parts.query, keep_blank_values=True)
     known = {"chains", "particles", "seed", "speed", "fault", "state", "edge", "profile"}
-    known |= {"scatter", "partial-unfold", "strap-spread", "bus", "access"}
+    known |= {"scatter", "partial-unfold", "strap-spread", "bus", "access", "direct"}
     unknown = sorted(set(options) - known)
     if unknown:
         names = ", ".join(unknown)
@@ -165,8 +169,9 @@ def config_from_url(url: str) -> tuple[SimConfig, str | None]:
         except ValueError:
             models = ", ".join(m.value for m in BusModel)
             raise InputError(f"{URL_SCHEME}:// option bus is one of {models}") from None
-    if "access" in options:
-        values["access"] = options["access"][-1] not in ("0", "false", "no")
+    for key in ("access", "direct"):
+        if key in options:
+            values[key] = options[key][-1] not in ("0", "false", "no")
     if "scatter" in options:
         values["scatter_counts"] = _number("scatter", options["scatter"][-1])
     if "edge" in options:

@@ -614,11 +614,15 @@ class VirtualController:
         self._reset_done(index)
         out = []
         master = self.masters[index]
+        transaction = getattr(master, "transaction", None)
         for data, reads in accesses:
-            presence = master.reset()
-            if data:
-                master.write(data)
-            answer = master.read(reads) if reads else b""
+            if transaction is not None:
+                presence, answer = transaction(data, reads)
+            else:
+                presence = master.reset()
+                if data:
+                    master.write(data)
+                answer = master.read(reads) if reads else b""
             out.append(f"{int(presence)}:{answer.hex().upper()}")
         return out
 

@@ -115,6 +115,30 @@ class FastBus:
             out.append(byte)
         return bytes(out)
 
+    def transaction(self, data: bytes, reads: int) -> tuple[bool, bytes]:
+        """A reset pulse, ``data`` written, ``reads`` bytes read: (presence, bytes read).
+        A Match-ROM PIO Access Write read back (the driver's switch write) takes one step:
+        the node's latches, its AA and status byte, and the bus left as slot by slot."""
+        presence = self.reset()
+        if (
+            reads == 2
+            and len(data) == 12
+            and data[0] == MATCH_ROM
+            and data[9] == ds2413.PIO_ACCESS_WRITE
+            and data[11] == data[10] ^ 0xFF
+        ):
+            index = self._index.get(bytes(data[1:9]))
+            if index is None:
+                self._phase = _Phase.IDLE
+                return presence, b"\xff\xff"
+            node = self._sorted[index]
+            node.pioa_latch, node.piob_latch = data[10] & 1, data[10] >> 1 & 1
+            self._lo, self._hi = index, index + 1
+            self._phase, self._count, self._value = _Phase.PIO_DATA, 0, 0  # the next pair
+            return presence, bytes((ds2413.CONFIRM, node.status()))
+        self.write(data)
+        return presence, self.read(reads)
+
     def triplet(self, direction: int) -> tuple[int, int, int]:
         id_bit = self.slot(1)
         cmp_bit = self.slot(1)

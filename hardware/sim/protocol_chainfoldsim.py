@@ -12,7 +12,8 @@ running command sees it when it polls its input, as on the real device. A host
 inside its write cannot fall silent, so the inline controller does not count host
 silence; the threaded one does (the host sends ``! ALIVE`` while it waits).
 
-The inline controller on a clean line (no ``corrupt`` or ``drop`` fault) also offers
+The inline controller on a clean line (no ``corrupt`` or ``drop`` fault, no ``direct=0``)
+also offers
 ``execute``: the host's link hands it each command as a frame object and gets the reply
 back in the same call, without encoding, checksums or byte queues (``Link`` uses it
 when the port offers it; every other port, and a noisy virtual line, goes through
@@ -71,7 +72,7 @@ class Serial(SerialBase):
         self._stop.clear()
         self._inline = math.isinf(config.speed)
         clean = config.faults.corrupt_rate == 0 and config.faults.drop_rate == 0
-        self.execute = self._execute if self._inline and clean else None
+        self.execute = self._execute if self._inline and clean and config.direct else None
         if self._inline:
             self.controller.step(0)  # publishes nothing yet; the first write serves
         else:

@@ -138,8 +138,6 @@ class Spool:
     def current_ma(self) -> list[float]:
         """Each bus's current sense: the straps heating on it (0 in data mode), plus
         |N(0, current_noise_ma)| noise."""
-        out = []
-        for chain in self.chains:
-            noise = abs(self._current_rng.normal(0.0, self.config.current_noise_ma))
-            out.append(chain.drawn_ma() + noise)
-        return out
+        noise = self._current_rng.normal(0.0, self.config.current_noise_ma, len(self.chains))
+        pairs = zip(self.chains, noise, strict=True)
+        return [chain.drawn_ma() + abs(float(n)) for chain, n in pairs]

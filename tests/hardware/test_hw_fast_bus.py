@@ -48,6 +48,7 @@ _STEP = st.one_of(
     st.tuples(st.just("read"), st.integers(1, 3)),
     st.tuples(st.just("triplet"), st.integers(0, 1)),
     st.tuples(st.just("slot"), st.integers(0, 1)),
+    st.tuples(st.just("transaction"), st.integers(0, 200), st.integers(0, 255), st.booleans()),
 )
 
 
@@ -79,6 +80,14 @@ def test_random_traffic_shows_the_same_wire(seed, count, dead, steps):
             fast.write(bytes([step[1]]))
         elif kind == "read":
             assert bits.read(step[1]) == fast.read(step[1])
+        elif kind == "transaction":  # one OW_ACCESS transaction: a switch write read back
+            _, which, value, good = step
+            rom = roms[which % len(roms)].data if roms else bytes(8)
+            inverted = value ^ 0xFF if good else value
+            data = bytes([MATCH_ROM]) + rom + bytes([ds2413.PIO_ACCESS_WRITE, value, inverted])
+            presence = bits.reset()
+            bits.write(data)
+            assert fast.transaction(data, 2) == (presence, bits.read(2))
         elif kind == "triplet":
             assert bits.triplet(step[1]) == fast.triplet(step[1])
         else:
