@@ -125,3 +125,34 @@ def test_the_forces_outline_holds_the_folded_particles_not_the_straight_ones():
         quads, _ = geo.chain_quads(chain, include_spare=False)
         lowest = quads[..., 1].min()
         assert centre[2] - size[2] / 2 == pytest.approx(lowest)
+
+
+def _front_reference(polygons, heights):
+    """The largest u of each polygon's edges on each height line, one polygon at a time."""
+    best = np.zeros(len(heights))
+    for polygon in polygons:
+        p = np.asarray(polygon, float)
+        for a, b in zip(p, np.roll(p, -1, axis=0), strict=True):
+            for i, h in enumerate(heights):
+                if min(a[1], b[1]) <= h <= max(a[1], b[1]):
+                    if a[1] == b[1]:
+                        u = max(a[0], b[0])
+                    else:
+                        u = a[0] + (h - a[1]) / (b[1] - a[1]) * (b[0] - a[0])
+                    best[i] = max(best[i], u)
+    return best
+
+
+def test_the_viewer_surface_front_profile_matches_a_polygon_by_polygon_reference():
+    # the Viewer draws display_surface on every re-plan, so its front profile is computed in
+    # one numpy step; the same numbers as walking the polygons one by one
+    from chainfold.planner.display.display_mesh import front_profile
+
+    rng = np.random.default_rng(7)
+    polygons = [rng.uniform([0, -50], [40, 0], size=(n, 2)) for n in (3, 4, 3, 3, 4)]
+    polygons.append(np.array([[5.0, -10.0], [25.0, -10.0], [25.0, -20.0]]))  # a flat edge
+    heights = np.concatenate([rng.uniform(-60, 5, 40), [-10.0, -20.0, 0.0]])  # unsorted
+    np.testing.assert_allclose(
+        front_profile(polygons, heights), _front_reference(polygons, heights), atol=1e-9
+    )
+    assert front_profile([], heights).tolist() == [0.0] * len(heights)
