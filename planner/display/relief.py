@@ -156,7 +156,8 @@ def display_relief(
     inside = (points[:, 1] <= 0.0) & (points[:, 1] >= -float(height))
     ends = np.concatenate([values, points[inside, 0]])
     front = float(ends.max()) if len(ends) else 0.0
-    typical = float(np.percentile(values, TYPICAL_PERCENTILE)) if len(values) else 0.0
+    # (a display whose particles reach no sampled height: its corners are all there is)
+    typical = float(np.percentile(values, TYPICAL_PERCENTILE)) if len(values) else front
     return Relief(
         front_mm=front,
         typical_mm=typical,
