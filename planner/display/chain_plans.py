@@ -183,17 +183,25 @@ class _Shapes:
 
     def __init__(self, size: int = 1024) -> None:
         self._first: OrderedDict[bytes, ChainCurve] = OrderedDict()
+        self._met: OrderedDict[int, tuple[ChainCurve, ChainCurve]] = OrderedDict()
         self._size = size
         self._lock = threading.Lock()
 
     def of(self, item: ChainCurve) -> ChainCurve:
         """The first ChainCurve met with ``item``'s shape (``item`` itself when it is new)."""
+        with self._lock:  # an item met before is not digested again
+            met = self._met.get(id(item))
+            if met is not None and met[0] is item:
+                self._met.move_to_end(id(item))
+                return met[1]
         key = _shape_key(item)
         with self._lock:
             first = self._first.setdefault(key, item)
             self._first.move_to_end(key)
-            while len(self._first) > self._size:
-                self._first.popitem(last=False)
+            self._met[id(item)] = (item, first)
+            for table in (self._first, self._met):
+                while len(table) > self._size:
+                    table.popitem(last=False)
             return first
 
 

@@ -349,7 +349,11 @@ def thick_points(seen, points, edge_length: float) -> np.ndarray:
 
 
 def _outside(cells, lattice: Lattice, region) -> float:
-    """The largest distance of a cell's centroid outside ``region`` (0 when all are in)."""
+    """The largest distance of a cell's centroid outside ``region`` (0 when all are in).
+
+    A point outside a polygon is as far from it as from the nearest segment of its
+    rings, so the distances are the nearest segments' (a tree of the segments), the
+    same numbers as the distances to the polygon without testing every segment."""
     if len(cells) == 0:
         return 0.0
     corners = lattice.cell_vertices(cells)
@@ -358,7 +362,13 @@ def _outside(cells, lattice: Lattice, region) -> float:
     out = ~shapely.contains_xy(region, centroids[:, 0], centroids[:, 1])
     if not out.any():
         return 0.0
-    return float(np.max(shapely.distance(shapely.points(centroids[out]), region)))
+    coords, ring = shapely.get_coordinates(shapely.get_rings(region), return_index=True)
+    same = ring[1:] == ring[:-1]
+    segments = shapely.linestrings(np.stack([coords[:-1][same], coords[1:][same]], axis=1))
+    nearest = shapely.STRtree(segments).query_nearest(
+        shapely.points(centroids[out]), return_distance=True, all_matches=False
+    )[1]
+    return float(np.max(nearest))
 
 
 def _is_area(geometry) -> bool:
