@@ -1,41 +1,66 @@
-"""Benchmark: time from a display-setting change in the web app to the updated scene being sent.
+"""Benchmark: from a display field's change in a browser to the updated scene in that browser.
 
-Run with ``python3 dev.py bench app``. A 100k-face model (a bumpy relief, written
-as STL and read like an upload) on a display of 32 chains. For each change the
-app is driven as a GUI callback would drive it (``session.change``) and the clock
-stops when the scene of the new plan has been handed to viser (the end of
-``SceneView.show_plan``, i.e. every message queued for the browsers).
+Run with ``python3 dev.py bench app`` (``--profile``: also where the plan's CPU time goes,
+per stage, and cProfile's top functions; ``--budget``: keep the fit to the particle budget).
+A 100k-face model (a bumpy relief, written as STL and read like an upload) on a display of
+32 chains. One browser tab is connected: a websocket client speaking viser's protocol, so
+the server serialises and sends every message as it does for a browser. The clock starts
+when the tab sends the field's new value (the message a browser sends when a number field
+changes) and stops when the tab has received everything the server queued for the new plan:
+the scene, the labels, the selection and every panel (a marker value the benchmark sets at
+the end of the app's publish, after all of them, arrives last). Each change is split into
+its stages: the field's message to ``Session.change`` (the settle: a typed number is
+committed once it has rested, app/web/number_field.py), the plan (``MeshPipeline.compute``:
+place, section, plan, fidelity figures), ``SceneView.show_plan``, the rest of the publish
+(labels, selection, panels), and the sending to the tab. The target's span is from
+``Session.change`` (the committed change) to the tab's having it all.
 
-Changes measured: particles per chain (curves cached, only re-planning), pitch
-(the model is sectioned again) and a brush stroke (curves cached). The baseline,
-measured in the same run, is the planning core alone for the same change
-(``planner.display.plan_display`` for a re-section, ``plan_chains`` for the rest),
-so the ratio shows the app's overhead; the target is under 150 ms.
+Changes measured: particles per chain (curves cached, only re-planning), pitch (the model
+is sectioned again: every chain is new) and a brush stroke (``session.change`` as the brush's
+scene callback calls it; curves cached). The baseline, measured in the same run, is the same
+change with the planner's memo and the pipeline's caches emptied first (what it costs
+uncached). The fidelity figures of the pitch change's plan are also timed against the
+straightforward reference implementation (tests/planner/fidelity_reference.py), asserting
+the same figures. The target is under 150 ms for the whole change.
 """
 
 from __future__ import annotations
 
+import cProfile
 import io
+import pstats
 import statistics
 import sys
 import threading
 import time
+from collections import defaultdict
 from dataclasses import replace
+from pathlib import Path
 
+import msgspec
 import numpy as np
 import trimesh
+import viser
+import zstandard
+from websockets.sync.client import connect
 
-from chainfold.app.web.app import WebApp
-from chainfold.planner.display.chain_plans import plan_chains
-from chainfold.planner.display.edits import BrushStroke
-from chainfold.planner.display.stages import chain_curves
-from chainfold.planner.files.models import read_model
-from chainfold.planner.plan_model import DisplaySettings
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "planner"))
+
+from fidelity_reference import reference_fidelity  # noqa: E402
+
+from chainfold.app.web.app import WebApp  # noqa: E402
+from chainfold.planner.display import chain_plans, stages  # noqa: E402
+from chainfold.planner.display.chain_memo import MEMO  # noqa: E402
+from chainfold.planner.display.edits import BrushStroke  # noqa: E402
+from chainfold.planner.display.fidelity import chain_fidelity  # noqa: E402
+from chainfold.planner.files.models import read_model  # noqa: E402
+from chainfold.planner.plan_model import DisplaySettings  # noqa: E402
 
 FACES = 100_000
 CHAINS = 32
 REPEATS = 5
 TARGET_MS = 150.0
+STAGES = ("plan", "show_plan", "panels", "send")
 
 
 def relief_stl() -> bytes:
@@ -50,36 +75,182 @@ def relief_stl() -> bytes:
     return out.getvalue()
 
 
-class SceneClock:
-    """Wraps SceneView.show_plan to note when each scene has been sent."""
+class BrowserTab:
+    """A websocket client of the app's viser server: receives what a browser tab receives
+    and sends a field's change as a browser does (a GuiUpdateMessage)."""
+
+    def __init__(self, url: str) -> None:
+        self._socket = connect(
+            url.replace("http", "ws", 1),
+            subprotocols=[f"viser-v{viser.__version__}"],
+            max_size=None,
+        )
+        self._unzip = zstandard.ZstdDecompressor()
+        self._seen: dict[tuple[str, str], float] = {}
+        self._arrived = threading.Condition()
+        self._thread = threading.Thread(target=self._receive, daemon=True)
+        self._thread.start()
+        # a browser counts as connected once it has sent its camera
+        self._send(
+            {
+                "type": "ViewerCameraMessage",
+                "wxyz": (1.0, 0.0, 0.0, 0.0),
+                "position": (0.0, -1000.0, 0.0),
+                "fov": 0.9,
+                "near": 0.01,
+                "far": 1e5,
+                "image_height": 900,
+                "image_width": 1400,
+                "look_at": (0.0, 0.0, 0.0),
+                "up_direction": (0.0, 0.0, 1.0),
+            }
+        )
+
+    def send_value(self, uuid: str, value) -> float:
+        """Send a field's new value; returns the time it was sent."""
+        sent = time.perf_counter()
+        self._send({"type": "GuiUpdateMessage", "uuid": uuid, "updates": {"value": value}})
+        return sent
+
+    def _send(self, message: dict) -> None:
+        self._socket.send(msgspec.msgpack.encode(message))
+
+    def wait_for(self, uuid: str, value: str, timeout: float = 120.0) -> float:
+        """The time the GUI value ``value`` of ``uuid`` arrived (waiting for it)."""
+        with self._arrived:
+            if not self._arrived.wait_for(lambda: (uuid, value) in self._seen, timeout):
+                raise TimeoutError(f"the tab did not receive {value!r} within {timeout} s")
+            return self._seen[(uuid, value)]
+
+    def close(self) -> None:
+        self._socket.close()
+
+    def _receive(self) -> None:
+        try:
+            for raw in self._socket:
+                now = time.perf_counter()
+                size = int.from_bytes(raw[:8], "little")
+                packed = int.from_bytes(raw[8:16], "little")
+                inner = self._unzip.decompress(raw[16 : 16 + packed], max_output_size=size)
+                for message in msgspec.msgpack.decode(inner)["messages"]:
+                    if message.get("type") == "GuiUpdateMessage":
+                        value = message["updates"].get("value")
+                        if isinstance(value, str):
+                            with self._arrived:
+                                self._seen[(message["uuid"], value)] = now
+                                self._arrived.notify_all()
+        except Exception:  # the socket closes at the end of the run
+            return
+
+
+class Timeline:
+    """Wraps the app's stages to note when each one ends, and sets a marker value at the
+    end of the publish (after the scene, labels, selection and panels) for the tab."""
 
     def __init__(self, app: WebApp) -> None:
-        self._sent = threading.Event()
-        original = app.view.show_plan
+        self.app = app
+        self.marks: dict[str, float] = {}
+        self.computed = 0
+        self.marker = app.server.gui.add_text("benchmark marker", "0", visible=False)
+        self.analysed = threading.Event()
+        self._count = 0
+        session, pipeline, view = app.session, app.pipeline, app.view
+        self._wrap(session, "change", "change", before=True)
+        self._wrap(pipeline, "compute", "plan")
+        compute = pipeline.compute
 
-        def timed(plan):
-            original(plan)
-            self.sent_at = time.perf_counter()
-            self._sent.set()
+        def cpu_timed(*args, **kwargs):  # the plan's CPU time: what the machine's load hides
+            start = time.thread_time()
+            try:
+                return compute(*args, **kwargs)
+            finally:
+                if threading.current_thread().name == "chainfold-replanner":
+                    self.marks.setdefault("plan_cpu", time.thread_time() - start)
 
-        app.view.show_plan = timed
+        pipeline.compute = cpu_timed
+        self._wrap(view, "show_plan", "show_plan")
+        analyse = app._analyse  # called when the publish has queued everything
 
-    def arm(self) -> None:
-        self._sent.clear()
+        def published(result):
+            self.marks.setdefault("panels", time.perf_counter())
+            self.marker.value = self.expected
+            try:
+                analyse(result)
+            finally:
+                self.analysed.set()
 
-    def wait(self) -> float:
-        if not self._sent.wait(120):
-            raise TimeoutError("no scene was sent within 120 s")
-        return self.sent_at
+        app._analyse = published
+
+    def arm(self) -> str:
+        self._count += 1
+        self.marks.clear()
+        self.computed = 0
+        self.analysed.clear()
+        self.expected = str(self._count)
+        return self.expected
+
+    def _wrap(self, owner, name: str, label: str, before: bool = False) -> None:
+        original = getattr(owner, name)
+
+        def timed(*args, **kwargs):
+            # the re-planner's own calls (the fix check's dry runs use the pipeline too)
+            own = label == "change" or threading.current_thread().name == "chainfold-replanner"
+            if before and own:
+                self.marks.setdefault(label, time.perf_counter())
+            try:
+                return original(*args, **kwargs)
+            finally:
+                if not before and own:  # the first of each after arm(): the change's own
+                    self.marks.setdefault(label, time.perf_counter())
+                self.computed += own and label == "plan"
+
+        setattr(owner, name, timed)
 
 
-def time_change(app: WebApp, clock: SceneClock, update) -> float:
+def field_uuid(app: WebApp, label: str) -> str:
+    """The uuid of the GUI input labelled ``label`` (the Display panel's field)."""
+    for uuid, handle in app.server.gui._gui_input_handle_from_uuid.items():
+        if getattr(handle, "label", None) == label:
+            return uuid
+    raise SystemExit(f"no GUI field labelled {label!r}")
+
+
+def uncached(app: WebApp) -> None:
+    """Empty the planner's memo and the pipeline's caches (the baseline: a first run)."""
+    MEMO.clear()
+    app.pipeline._placed.clear()
+    app.pipeline._curves.clear()
+
+
+def time_change(app, tab, timeline, start, during_check: bool = False) -> dict[str, float]:
+    """One change: ``start()`` makes it and returns when it was made; ms per stage.
+
+    "settle" is the field's message to ``Session.change`` (a typed number is committed
+    once it has rested for number_field.SETTLE_S); "total" is from ``Session.change`` to
+    the tab's receiving the marker, the target's span; "typed" adds the settle.
+    ``during_check``: made while the fix check of the last plan runs its dry runs (in
+    the background, with the same pipeline), else once it is done."""
     assert app.wait_idle(120)
-    time.sleep(0.3)  # let the follow-up fold-time analysis finish
-    clock.arm()
-    start = time.perf_counter()
-    app.session.change(update)
-    return (clock.wait() - start) * 1000
+    timeline.analysed.wait(120)  # the previous change's fold-time analysis is done
+    checker = getattr(app, "fix_checker", None)
+    if checker is not None and not during_check:
+        checker.wait_idle(120)
+    elif during_check:
+        time.sleep(0.05)  # the check's first dry run has begun
+    expected = timeline.arm()
+    started = start()
+    arrived = tab.wait_for(timeline.marker._impl.uuid, expected)
+    timeline.analysed.wait(120)
+    m = timeline.marks
+    out, last = {"settle": (m["change"] - started) * 1000}, m["change"]
+    for name, end in zip(STAGES, [m["plan"], m["show_plan"], m["panels"], arrived], strict=True):
+        out[name], last = (end - last) * 1000, end
+    out["total"] = (arrived - m["change"]) * 1000
+    out["typed"] = (arrived - started) * 1000
+    out["plan_cpu"] = m["plan_cpu"] * 1000
+    if timeline.computed != 1:
+        raise SystemExit(f"{timeline.computed} plans were computed for one change")
+    return out
 
 
 def main() -> int:
@@ -88,63 +259,120 @@ def main() -> int:
     faces = len(model.loaded.mesh.faces)
     settings = DisplaySettings(chains=CHAINS, pitch=15.0, particles_per_chain=120, height=300.0)
     app = WebApp(port=0, model=model, settings=settings)
-    clock = SceneClock(app)
     assert app.wait_idle(120)
     if "--budget" not in sys.argv:
         # The targets are for the re-slice itself, the placement fixed: the fit to the
         # particle budget re-plans at several scales on a display change (--budget times that).
         app.session.change(lambda d: d.with_placement(replace(d.placement, fit="size")))
         assert app.wait_idle(120)
+    timeline = Timeline(app)
+    timeline.analysed.set()
+    tab = BrowserTab(app.url)
+    time.sleep(1.0)  # the tab receives the scene so far
     print(f"model: {faces:,} faces; display: {CHAINS} chains x {settings.particles_per_chain}")
+    particles, pitch = field_uuid(app, "Particles per chain"), field_uuid(app, "Pitch (mm)")
+    counter = iter(range(1, 10_000))
+
+    def field_change(uuid: str, value):
+        field = app.server.gui._gui_input_handle_from_uuid[uuid]
+        return lambda: tab.send_value(uuid, type(field.value)(value))
+
+    def brush():
+        k = next(counter)
+        stroke = BrushStroke(0.0, 60.0, -150.0 + 10 * (k % 20), radius=40.0, strength=5.0)
+        started = time.perf_counter()
+        app.session.change(lambda d: d.with_edit(stroke))
+        return started
+
+    def pitch_change():
+        return field_change(pitch, 15.0 + 0.25 * (next(counter) % 40))()
 
     cases = {
-        "particles per chain": lambda k: (
-            lambda d: d.with_settings(d.settings.with_(particles_per_chain=120 + (k % 2) * 10 + 10))
-        ),
-        "pitch (re-section)": lambda k: (
-            lambda d: d.with_settings(d.settings.with_(pitch=15.0 + 0.5 * (k + 1)))
-        ),
-        "brush stroke": lambda k: (
-            lambda d: d.with_edit(
-                BrushStroke(0.0, 60.0, -150.0 + 10 * k, radius=40.0, strength=5.0)
-            )
-        ),
-    }
-    # Baselines: the planning core alone for the same kind of change.
-    pipeline = app.pipeline
-    design = app.session.design
-    placed = pipeline.placed_model(design)
-    curves = chain_curves(placed.vertices, placed.faces, design.settings)
-
-    def core_plan():
-        plan_chains(curves, design.settings.with_(particles_per_chain=130))
-
-    def core_section():
-        s = design.settings.with_(pitch=15.25)
-        plan_chains(chain_curves(placed.vertices, placed.faces, s), s)
-
-    baselines = {
-        "particles per chain": core_plan,
-        "pitch (re-section)": core_section,
-        "brush stroke": core_plan,
+        "particles per chain": lambda: field_change(particles, 120 + next(counter) % 2 * 10 + 10)(),
+        "pitch (re-section)": pitch_change,
+        "brush stroke": brush,
     }
     failed = False
-    print(f"{'change':22s} {'app ms (median)':>16s} {'core ms':>9s} {'ratio':>7s}  target")
-    for name, make in cases.items():
-        app_ms = [time_change(app, clock, make(k)) for k in range(REPEATS)]
-        core_ms = []
+    rows = {}
+    profiler = StageProfile() if "--profile" in sys.argv else None
+    for name, start in cases.items():
+        runs = [time_change(app, tab, timeline, start) for _ in range(REPEATS)]
+        base = []
         for _ in range(REPEATS):
-            t = time.perf_counter()
-            baselines[name]()
-            core_ms.append((time.perf_counter() - t) * 1000)
-        a, c = statistics.median(app_ms), statistics.median(core_ms)
-        ok = a < TARGET_MS
-        failed |= not ok
+            uncached(app)
+            base.append(time_change(app, tab, timeline, start)["total"])
+        rows[name] = (runs, statistics.median(base))
+        if profiler is not None:
+            profiler.measure(name, app, tab, timeline, start)
+    if getattr(app, "fix_checker", None) is not None:
+        runs = [time_change(app, tab, timeline, pitch_change, True) for _ in range(REPEATS)]
+        rows["pitch, fix check on"] = (runs, rows["pitch (re-section)"][1])
+    print(f"{'change':20s} {'total ms':>9s} " + " ".join(f"{s:>9s}" for s in STAGES), end="")
+    print(
+        f" {'uncached':>9s} {'ratio':>6s}  target    {'settle':>7s} {'typed':>7s} {'plan CPU':>8s}"
+    )
+    for name, (runs, base) in rows.items():
+        median = {key: statistics.median(r[key] for r in runs) for key in runs[0]}
+        ok = median["total"] < TARGET_MS
+        failed |= not ok and name in cases
+        stages_ms = " ".join(f"{median[s]:9.1f}" for s in STAGES)
         verdict = f"{'<' if ok else '>='} {TARGET_MS:.0f} ms"
-        print(f"{name:22s} {a:16.1f} {c:9.1f} {a / c:7.2f}  {verdict}")
+        print(
+            f"{name:20s} {median['total']:9.1f} {stages_ms} {base:9.1f} "
+            f"{median['total'] / base:6.2f}  {verdict}  {median['settle']:7.1f} "
+            f"{median['typed']:7.1f} {median['plan_cpu']:8.1f}"
+        )
+    print(
+        "(medians; total: from Session.change to the tab's having it all, the target's span;"
+        " uncached: the same change with the memo and caches emptied first;\n settle: the "
+        "field's message to Session.change (a typed number is committed once it has rested "
+        "number_field.SETTLE_S); typed: settle + total;\n plan CPU: the plan's CPU time, "
+        "which other work on the machine does not lengthen; fix check on: the pitch change "
+        "made while the last plan's fixes are being dry-run)"
+    )
+    fidelity_against_reference(app)
     model_scene(app)
+    if profiler is not None:
+        profiler.report()
+    tab.close()
     app.stop()
     return 1 if failed else 0
+
+
+def fidelity_against_reference(app: WebApp) -> None:
+    """The fidelity figures of the last pitch change's chains: the planner's
+    (``chain_fidelity``) against the straightforward reference, the same figures asserted."""
+    design = app.session.design
+    calls = []
+
+    def recorded(*args):
+        calls.append(args)
+        return chain_fidelity(*args)
+
+    chain_plans.chain_fidelity = recorded
+    try:
+        MEMO.clear()
+        app.pipeline.compute(design)
+    finally:
+        chain_plans.chain_fidelity = chain_fidelity
+    fast_ms, got = _median_ms(lambda: [chain_fidelity(*args) for args in calls])
+    ref_ms, want = _median_ms(lambda: [reference_fidelity(*args[:4]) for args in calls], 1)
+    for a, b in zip(got, want, strict=True):
+        assert a.as_dict() == b.as_dict(), (a, b)
+    print(
+        f"{'fidelity figures':20s} {fast_ms:9.1f} ms for the {len(calls)} chains of a re-section"
+        f" (uncached); the straightforward reference {ref_ms:.1f} ms: ratio "
+        f"{fast_ms / ref_ms:.3f}, the same figures"
+    )
+
+
+def _median_ms(function, repeats: int = REPEATS):
+    times, result = [], None
+    for _ in range(repeats):
+        start = time.perf_counter()
+        result = function()
+        times.append((time.perf_counter() - start) * 1000)
+    return statistics.median(times), result
 
 
 def model_scene(app: WebApp) -> None:
@@ -152,23 +380,88 @@ def model_scene(app: WebApp) -> None:
     placed = app.session.result.placed
     mesh = app.session.design.model.loaded.mesh
     view = app.view
-
-    def median_ms(function) -> float:
-        times = []
-        for _ in range(REPEATS):
-            start = time.perf_counter()
-            function()
-            times.append((time.perf_counter() - start) * 1000)
-        return statistics.median(times)
-
     # the old way: the mesh placed in Python and sent again (fresh arrays, as a new placement)
-    resend = median_ms(lambda: view.show_model(placed.vertices.copy(), placed.faces))
+    resend, _ = _median_ms(lambda: view.show_model(placed.vertices.copy(), placed.faces))
     view.show_model(mesh.vertices, mesh.faces, placed.transform)
-    pose = median_ms(lambda: view.show_model(mesh.vertices, mesh.faces, placed.transform))
+    pose, _ = _median_ms(lambda: view.show_model(mesh.vertices, mesh.faces, placed.transform))
     print(
-        f"{'model placed anew':22s} {pose:16.1f} {resend:9.1f} {pose / resend:7.2f}  "
-        "(node pose; baseline: the placed mesh sent again)"
+        f"{'model placed anew':20s} {pose:9.1f} ms (node pose); baseline: the placed mesh sent "
+        f"again {resend:.1f} ms: ratio {pose / resend:.2f}"
     )
+
+
+class StageProfile:
+    """CPU time per planner stage of each change (``--profile``), and cProfile's top."""
+
+    WRAPPED = (
+        (stages, "section_segments", "section"),
+        (stages, "chain_curve", "regions and curves"),
+        (chain_plans, "seen_region", "gap closing (seen region)"),
+        (chain_plans, "strip_curve", "strip planner's region"),
+        (chain_plans, "plan_curve", "walks"),
+        (chain_plans, "chain_fidelity", "fidelity figures"),
+        (chain_plans, "forward", "kinematics"),
+    )
+
+    def __init__(self) -> None:
+        self.rows: dict[str, dict[str, float]] = {}
+        self.top: dict[str, str] = {}
+
+    def measure(self, name, app, tab, timeline, start) -> None:
+        spent: dict[str, float] = defaultdict(float)
+        originals = []
+        for module, function, label in self.WRAPPED:
+            original = getattr(module, function)
+            originals.append((module, function, original))
+            setattr(module, function, self._timed(original, label, spent))
+        profile = cProfile.Profile()
+        compute = app.pipeline.compute
+
+        def profiled(*args, **kwargs):
+            if threading.current_thread().name != "chainfold-replanner":
+                return compute(*args, **kwargs)  # the fix check's dry runs
+            thread = time.thread_time()
+            profile.enable()
+            try:
+                return compute(*args, **kwargs)
+            finally:
+                profile.disable()
+                spent["plan (all stages)"] += time.thread_time() - thread
+
+        app.pipeline.compute = profiled
+        try:
+            for _ in range(REPEATS):
+                time_change(app, tab, timeline, start)
+        finally:
+            app.pipeline.compute = compute
+            for module, function, original in originals:
+                setattr(module, function, original)
+        self.rows[name] = {k: v * 1000 / REPEATS for k, v in spent.items()}
+        text = io.StringIO()
+        pstats.Stats(profile, stream=text).sort_stats("tottime").print_stats(12)
+        self.top[name] = text.getvalue()
+
+    @staticmethod
+    def _timed(function, label, spent):
+        def timed(*args, **kwargs):
+            if threading.current_thread().name != "chainfold-replanner":
+                return function(*args, **kwargs)  # the fix check's dry runs
+            start = time.thread_time()
+            try:
+                return function(*args, **kwargs)
+            finally:
+                spent[label] += time.thread_time() - start
+
+        return timed
+
+    def report(self) -> None:
+        print("\nCPU ms per change, by stage of the plan (under the profiler's clock):")
+        for name, row in self.rows.items():
+            parts = ", ".join(f"{k} {v:.1f}" for k, v in sorted(row.items(), key=lambda kv: -kv[1]))
+            print(f"  {name}: {parts}")
+        for name, text in self.top.items():
+            lines = [line for line in text.splitlines() if line.strip()][:18]
+            print(f"\ncProfile, {name} (tottime):\n" + "\n".join(lines[3:]))
 
 
 if __name__ == "__main__":
