@@ -60,7 +60,8 @@ class Relief:
     edge_mm : the particle edge l;
     model_mm : (width X, depth Y, height Z) of the model's placed bounding box, None
         without a model; silhouette_mm : the silhouette relief's depth when the display
-        was planned on the model's raised outline (planner.display.silhouette), else None.
+        was planned on the model's raised outline (planner.display.silhouette), else None,
+        and silhouette_placed_mm : how deep it came out as placed (the fit scales it).
     """
 
     front_mm: float
@@ -69,6 +70,7 @@ class Relief:
     edge_mm: float
     model_mm: tuple[float, float, float] | None = None
     silhouette_mm: float | None = None
+    silhouette_placed_mm: float | None = None
 
     @property
     def stands_out_mm(self) -> float:
@@ -99,6 +101,8 @@ class Relief:
             }
         if self.silhouette_mm is not None:
             out["silhouette_mm"] = self.silhouette_mm
+        if self.silhouette_placed_mm is not None:
+            out["silhouette_placed_mm"] = round(self.silhouette_placed_mm, 6)
         return out
 
     @classmethod
@@ -117,12 +121,15 @@ class Relief:
                 model_mm=None
                 if model is None
                 else (float(model["width"]), float(model["depth"]), float(model["height"])),
-                silhouette_mm=None
-                if data.get("silhouette_mm") is None
-                else float(data["silhouette_mm"]),
+                silhouette_mm=_optional(data.get("silhouette_mm")),
+                silhouette_placed_mm=_optional(data.get("silhouette_placed_mm")),
             )
         except (KeyError, TypeError, ValueError):
             return None
+
+
+def _optional(value) -> float | None:
+    return None if value is None else float(value)
 
 
 def display_relief(
@@ -133,6 +140,7 @@ def display_relief(
     standoff: float,
     model_mm: Sequence[float] | None = None,
     silhouette_mm: float | None = None,
+    silhouette_placed_mm: float | None = None,
 ) -> Relief:
     """The relief of a display's particles.
 
@@ -164,7 +172,8 @@ def display_relief(
         straight_mm=float(standoff) + l,
         edge_mm=l,
         model_mm=None if model_mm is None else tuple(float(v) for v in model_mm),
-        silhouette_mm=None if silhouette_mm is None else float(silhouette_mm),
+        silhouette_mm=_optional(silhouette_mm),
+        silhouette_placed_mm=_optional(silhouette_placed_mm),
     )
 
 
@@ -210,7 +219,12 @@ def _fronts(points, following, chain, chains: int, heights: np.ndarray) -> np.nd
     return best
 
 
-def plan_relief(plan, model_mm: Sequence[float] | None = None, silhouette_mm=None) -> Relief | None:
+def plan_relief(
+    plan,
+    model_mm: Sequence[float] | None = None,
+    silhouette_mm: float | None = None,
+    silhouette_placed_mm: float | None = None,
+) -> Relief | None:
     """The relief of a DisplayPlan's particles (None for a plan without a display: a single
     curve's plan)."""
     display = plan.display
@@ -223,6 +237,7 @@ def plan_relief(plan, model_mm: Sequence[float] | None = None, silhouette_mm=Non
         standoff=display.bracket_standoff,
         model_mm=model_mm,
         silhouette_mm=silhouette_mm,
+        silhouette_placed_mm=silhouette_placed_mm,
     )
 
 

@@ -696,8 +696,10 @@ def with_relief(plan: DisplayPlan, placed: PlacedModel | None) -> DisplayPlan:
     the low-relief warning among the display's warnings when a model (``placed``) shows
     less than two particle edges of relief."""
     model = None if placed is None else placed.model_size
-    silhouette = None if placed is None else placed.silhouette
-    relief = plan_relief(plan, model, silhouette)
+    silhouette = placed_depth = None
+    if placed is not None and placed.silhouette is not None:
+        silhouette, placed_depth = placed.silhouette, float(np.ptp(placed.vertices[:, 1]))
+    relief = plan_relief(plan, model, silhouette, placed_depth)
     if relief is None:
         return plan
     extra = {**plan.extra, "relief": relief.as_dict()}

@@ -112,7 +112,7 @@ def _relief(plan: DisplayPlan) -> Relief | None:
 def relief_text(relief: Relief) -> str:
     """The visible relief in one line, e.g. "front 45.0 mm = 4.5 l from the wall (90 % of
     the face within 44.0 mm); 30.0 mm = 3.0 l beyond a straight chain; model 231 wide,
-    2.3 deep, 300 tall (mm), silhouette 40 mm deep at the fit to size" (the CLI's row and the app's line)."""
+    2.3 deep, 300 tall (mm), silhouette 40 mm" (the CLI's row and the app's line)."""
     l = relief.edge_mm
     text = (
         f"front {relief.front_mm:.1f} mm = {relief.front_mm / l:.1f} l from the wall "
@@ -123,8 +123,12 @@ def relief_text(relief: Relief) -> str:
     if relief.model_mm is not None:
         width, depth, height = relief.model_mm
         text += f"; model {width:.0f} wide, {depth:.3g} deep, {height:.0f} tall (mm)"
-    if relief.silhouette_mm is not None:
-        text += f", silhouette {relief.silhouette_mm:g} mm deep at the fit to size"
+    asked, placed = relief.silhouette_mm, relief.silhouette_placed_mm
+    if asked is not None:
+        text += f", silhouette {asked:g} mm"
+        if placed is not None and abs(placed - asked) > 1e-6 * asked:
+            # the fit (or the user's scale) scaled it (docs/planning.md "Silhouette relief")
+            text += f" at the fit to size, {placed:.1f} mm as placed"
     return text
 
 

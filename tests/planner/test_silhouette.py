@@ -15,6 +15,7 @@ from chainfold.planner.display.adjust import Adjust
 from chainfold.planner.display.placement import Placement, transform_vertices
 from chainfold.planner.display.silhouette import outline, raised
 from chainfold.planner.display.stages import place_model, plan_display
+from chainfold.planner.display.summary import summarize, summary_table
 from chainfold.planner.errors import InputError
 from chainfold.planner.files.models import read_model
 from chainfold.planner.plan_model import DisplaySettings
@@ -114,6 +115,12 @@ def test_the_budget_fit_scales_a_relief_too_deep_for_the_particles_as_it_would_a
     assert np.ptp(placed.vertices[:, 2]) == pytest.approx(few.height * scale, rel=1e-6)
     plan = plan_display(plate, few, silhouette=200.0)
     assert all(c.fits for c in plan.chains)
+    relief = summarize(plan).relief
+    assert relief.silhouette_mm == 200.0
+    assert relief.silhouette_placed_mm == pytest.approx(200.0 * plan.source.extra["fit_scale"])
+    assert f"200 mm at the fit to size, {relief.silhouette_placed_mm:.1f} mm as placed" in (
+        summary_table(plan)
+    )
 
 
 def test_the_users_adjustment_moves_the_relief_and_the_model_together():
