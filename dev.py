@@ -3,9 +3,10 @@
 
     python3 dev.py app          install, then start the web app on a bundled example
     python3 dev.py test         install (Chromium, AVR toolchain, simavr, OWFS too when root),
-                                lint, run every test
+                                lint, run every test, on every core (pytest-xdist)
     python3 dev.py test --quick install, lint, run the quick tier (no browser, simavr, OWFS
                                 or subprocess; fewer hypothesis examples): under a minute
+    python3 dev.py test -n 0    the same, in one process (pytest's own options pass through)
     python3 dev.py bench NAME   install, then run benchmarks/bench_NAME.py
 
 Only the standard library is used here, so it runs with any Python 3.11+.
@@ -88,6 +89,13 @@ def cmd_app(extra: list[str]) -> int:
 QUICK = "not browser and not firmware and not owfs and not subprocess and not slow"
 
 
+def workers(extra: list[str]) -> list[str]:
+    """pytest-xdist's worker count: one per core, unless the options name one (``-n 0``:
+    one process, as before xdist)."""
+    chosen = any(e.startswith(("-n", "--numprocesses")) for e in extra)
+    return [] if chosen else ["-n", "auto"]
+
+
 def cmd_test(extra: list[str]) -> int:
     ensure_venv()
     quick = "--quick" in extra
@@ -99,7 +107,7 @@ def cmd_test(extra: list[str]) -> int:
     run(BIN / "ruff", "check", ".")
     run(BIN / "ruff", "format", "--check", ".")
     tier = ["-m", QUICK, "-q"] if quick else []
-    return run(PY, "-m", "pytest", *tier, *extra, check=False)
+    return run(PY, "-m", "pytest", *workers(extra), *tier, *extra, check=False)
 
 
 def cmd_bench(extra: list[str]) -> int:

@@ -12,6 +12,13 @@ out what is slow to start (README.md "More"):
 
 Markers are derived from the test's path, its fixtures and its own source, so a new test
 is placed in its tier without a list to keep.
+
+In parallel (pytest-xdist, ``python3 dev.py test`` uses every core; ``--dist loadgroup``
+in pyproject.toml) each test goes to whichever worker is free, except that the tests of a
+module sharing a module- or class-scoped fixture (one server, one page used in file order)
+stay together on one worker, and so do the tests of a session fixture that builds
+something worth building once (``SHARED_BUILDS``): ``xdist_group`` markers, set here.
+Every worker has its own temporary folder, browser and servers on ports of their own.
 """
 
 from __future__ import annotations
@@ -36,6 +43,11 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 #: Fixtures that bring up a browser.
 BROWSER_FIXTURES = {"browser", "page", "server", "pages"}
+#: Session fixtures that build something slow (seconds) and hand it to several modules'
+#: tests: those tests run on one worker, which builds it once.
+SHARED_BUILDS = ("house_ifc_path",)
+#: Fixture scopes narrower than the session whose tests must share a worker.
+SHARED_SCOPES = {"module", "class", "package"}
 #: What a test's own source calls when it starts another program.
 SPAWNS = ("subprocess", "Popen", "virtual_chain(", "run_capped(", "device(", "sys.executable")
 
@@ -48,8 +60,23 @@ def _source(item: pytest.Item) -> str:
         return ""
 
 
+def _xdist_group(item: pytest.Item) -> str | None:
+    """The worker group of ``item`` (see the module docstring), or None to go anywhere."""
+    for name in SHARED_BUILDS:
+        if name in item.fixturenames:
+            return name
+    info = getattr(item, "_fixtureinfo", None)
+    definitions = info.name2fixturedefs.values() if info is not None else ()
+    if any(defs and defs[-1].scope in SHARED_SCOPES for defs in definitions):
+        return item.nodeid.split("::", 1)[0]
+    return None
+
+
 def pytest_collection_modifyitems(config, items) -> None:
     for item in items:
+        group = _xdist_group(item)
+        if group is not None:
+            item.add_marker(pytest.mark.xdist_group(group))
         path = Path(str(item.fspath))
         params = getattr(getattr(item, "callspec", None), "params", {})
         if "browser" in path.parts or BROWSER_FIXTURES & set(item.fixturenames):

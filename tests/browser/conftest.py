@@ -3,7 +3,9 @@
 Never ``playwright install``: the tests use the system Chromium and are skipped,
 with the way to get it, when it is missing. Each test starts its own
 ``chainfold serve`` on a free port (the URL is read from its first stdout line)
-and opens it in a fresh page of one shared, headless browser.
+and opens it in a fresh page of one shared, headless browser. In parallel runs
+(pytest-xdist) every worker has its own browser with its own profile folder, and no
+server has a fixed port, so workers never meet. How a test waits: tests/browser/helpers.py.
 """
 
 from __future__ import annotations

@@ -1,11 +1,25 @@
-"""What the browser tests do to the app: open it, read the summary, upload, look at the canvas."""
+"""What the browser tests do to the app: open it, read the summary, upload, look at the canvas.
+
+Waiting: a test waits for what it needs, never for a fixed time. Text and fields:
+Playwright's own waits (``locator.wait_for()``, ``page.wait_for_function``); the 3D canvas:
+``canvas_when`` (until a picture shows what the test expects) and ``still_canvas_image``
+(until the picture stops changing); anything else: ``wait_until``. Each has a deadline and
+fails saying what did not happen. A fixed ``wait_for_timeout`` is only for what happens in
+real time (an animation's pace, "nothing changes for a second"), with a comment saying so.
+"""
 
 from __future__ import annotations
 
 import io
+import time
+import uuid
+from collections.abc import Callable
+from typing import TypeVar
 
 import numpy as np
 from PIL import Image
+
+T = TypeVar("T")
 
 #: The chain colours of the scene (curve particles, L and R), sRGB.
 CHAIN_COLORS = np.array([(232, 118, 36), (38, 110, 214)], dtype=float)
@@ -18,7 +32,54 @@ def open_app(page, url: str, summary_text: str | None = None) -> None:
     page.get_by_text("chains ×").first.wait_for(timeout=60_000)
     if summary_text:
         page.get_by_text(summary_text).first.wait_for(timeout=60_000)
-    page.wait_for_timeout(1500)  # let the scene's meshes arrive and render
+    # The app sends the scene before the summary (one websocket, in order): once the
+    # summary shows, the meshes are in; wait until they are drawn and the camera is still.
+    wait_for_scene(page)
+
+
+def wait_until(
+    condition: Callable[[], T], what: str, timeout_s: float = 30.0, poll_s: float = 0.1, page=None
+) -> T:
+    """Poll ``condition()`` until it returns something true and return that; AssertionError
+    naming ``what`` after ``timeout_s``. With ``page``, the poll waits through Playwright
+    (its event loop keeps running), else with time.sleep."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        value = condition()
+        if value:
+            return value
+        if time.monotonic() > deadline:
+            raise AssertionError(f"not within {timeout_s:g} s: {what}")
+        if page is None:
+            time.sleep(poll_s)
+        else:
+            page.wait_for_timeout(poll_s * 1000)
+
+
+def canvas_when(
+    page, condition: Callable[[np.ndarray], bool], what: str, timeout_s: float = 30.0
+) -> np.ndarray:
+    """The first canvas image (h, w, 3) for which ``condition(image)`` holds, polled until
+    ``timeout_s`` (AssertionError naming ``what`` then): for a change the test caused."""
+
+    def shown() -> tuple[np.ndarray] | None:
+        image = canvas_image(page)
+        return (image,) if condition(image) else None
+
+    return wait_until(shown, what, timeout_s, poll_s=0.05, page=page)[0]
+
+
+def sync_browser(server, page, timeout_ms: float = 30_000) -> None:
+    """Return once ``page`` has handled everything the in-process viser ``server`` sent
+    before this call: a GUI text sent after it shows up (one websocket, in order). For
+    tests that change the scene from Python; follow with ``still_canvas_image`` to see it
+    drawn."""
+    token = f"sync {uuid.uuid4().hex[:12]}"
+    marker = server.gui.add_markdown(token)
+    try:
+        page.get_by_text(token).first.wait_for(timeout=timeout_ms)
+    finally:
+        marker.remove()
 
 
 def summary_text(page) -> str:
@@ -41,12 +102,33 @@ def canvas_image(page) -> np.ndarray:
 def still_canvas_image(page, timeout_ms: float = 15_000) -> np.ndarray:
     """The canvas once it has stopped changing (two shots 300 ms apart agree), so a
     difference taken against it shows what the next action drew, not a late frame."""
-    before = canvas_image(page)
+    return _still(lambda: canvas_image(page), page, timeout_ms, interval_ms=300)
+
+
+def wait_for_scene(page, timeout_ms: float = 15_000) -> None:
+    """Until the scene (``scene_region``, away from the GUI panel) has stopped changing:
+    its meshes drawn, the camera at rest. Shots of the region only, 100 ms apart, so this
+    costs about half a second on a still scene (a canvas shot takes 0.2-0.5 s here)."""
+
+    def shot() -> np.ndarray:
+        box = page.locator("canvas").first.bounding_box()
+        h, w = int(box["height"]), int(box["width"])
+        top, bottom, left, right = _scene_box(np.empty((h, w, 0)))
+        clip = {"x": box["x"] + left, "y": box["y"] + top}
+        clip |= {"width": right - left, "height": bottom - top}
+        return np.asarray(Image.open(io.BytesIO(page.screenshot(clip=clip))).convert("RGB"))
+
+    _still(shot, page, timeout_ms, interval_ms=100)
+
+
+def _still(shot: Callable[[], np.ndarray], page, timeout_ms: float, interval_ms: float):
+    """The first of two ``shot()`` images ``interval_ms`` apart that agree."""
+    before = shot()
     waited = 0.0
     while waited < timeout_ms:
-        page.wait_for_timeout(300)
-        waited += 300
-        now = canvas_image(page)
+        page.wait_for_timeout(interval_ms)  # the poll: a few frames of the scene apart
+        waited += interval_ms
+        now = shot()
         if np.abs(now.astype(int) - before.astype(int)).mean() < 0.05:
             return now
         before = now
@@ -84,9 +166,18 @@ def chain_pixel(image: np.ndarray, tolerance: float = 40.0) -> tuple[int, int]:
     return int(xs[k]) + left, int(ys[k]) + top
 
 
+def number_field(page, label: str):
+    """The input of the app's number field ``label`` (app/web/number_field.py: a viser text
+    input, whose label viser does not link to it, so ``get_by_label`` cannot find it)."""
+    return page.locator(
+        f"xpath=//label[normalize-space(.)='{label}']"
+        "/ancestor::div[contains(@class, 'mantine-Flex-root')][1]//input"
+    )
+
+
 def set_number(page, label: str, value: str) -> None:
-    """Type ``value`` into the viser number field ``label`` and commit it with Enter."""
-    field = page.get_by_label(label, exact=True)
+    """Type ``value`` into the number field ``label``; the app commits it once it rests."""
+    field = number_field(page, label)
     field.fill(value)
     field.press("Enter")
 

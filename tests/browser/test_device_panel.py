@@ -6,11 +6,21 @@ so the virtual chain, at speed max, localizes and folds it in about a second.
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 
 from chainfold.app.web.scene.device_view import DEVICE_COLORS
 
-from .helpers import canvas_image, choose, open_app, scene_region, set_number
+from .helpers import (
+    canvas_image,
+    canvas_when,
+    choose,
+    open_app,
+    scene_region,
+    set_number,
+    wait_for_scene,
+)
 
 
 def _device_pixel_fraction(image: np.ndarray, tolerance: float = 45.0) -> float:
@@ -26,8 +36,15 @@ def test_push_the_plan_to_the_virtual_chain(server, page, tmp_path):
     open_app(page, app.url, "2 chains")
     set_number(page, "Particles per chain", "30")
     page.get_by_text("2 chains × 30 particles").first.wait_for()
+    wait_for_scene(page)
+    tall = scene_region(canvas_image(page))
     set_number(page, "Height (mm)", "100")
-    page.wait_for_timeout(1500)
+    canvas_when(
+        page,
+        lambda image: np.abs(scene_region(image).astype(int) - tall.astype(int)).mean() > 1,
+        "the display re-planned 100 mm high",
+    )
+    wait_for_scene(page)
     page.get_by_text("Device", exact=True).click()
     port = page.get_by_label("Port", exact=True)
     assert port.input_value() == "virtual chain (2 x 30 particles)"
@@ -36,13 +53,17 @@ def test_push_the_plan_to_the_virtual_chain(server, page, tmp_path):
     page.get_by_role("button", name="Connect", exact=True).click()
     page.get_by_text("Connected: chainfold-sim").first.wait_for()
     page.get_by_role("button", name="Push plan").click()
-    page.get_by_text("device time — done").first.wait_for(timeout=60_000)
+    page.get_by_text(re.compile("^Folded: .* runs, done in ")).first.wait_for(timeout=60_000)
     page.get_by_text("Matches the plan.").first.wait_for()
     assert page.get_by_text("Device state: 2 chains × 30 particles").first.is_visible()
     assert page.get_by_role("button", name="Push plan").is_enabled()
-    page.wait_for_timeout(1500)
+    shown = canvas_when(
+        page,
+        lambda image: _device_pixel_fraction(scene_region(image)) > 0.0005,
+        "the device's folded chains drawn",
+    )
     page.screenshot(path=str(tmp_path / "device.png"))
-    after = _device_pixel_fraction(scene_region(canvas_image(page)))
+    after = _device_pixel_fraction(scene_region(shown))
     # The known copies of the chains, folded, appear beside the planned ones.
     assert before < 0.0005 < after, (before, after)
     assert app.alive

@@ -12,7 +12,29 @@ import time
 import numpy as np
 import pytest
 
-from .helpers import canvas_image, choose, open_app, set_number, summary_text
+from .helpers import (
+    canvas_image,
+    canvas_when,
+    choose,
+    number_field,
+    open_app,
+    scene_region,
+    set_number,
+    still_canvas_image,
+    summary_text,
+    wait_for_scene,
+    wait_until,
+)
+
+
+def _changed(page, before: np.ndarray, what: str) -> None:
+    """Until the scene differs from ``before`` (a canvas image), then is still."""
+    canvas_when(
+        page,
+        lambda image: np.abs(scene_region(image).astype(int) - scene_region(before)).mean() > 1,
+        what,
+    )
+    wait_for_scene(page)
 
 
 def _in_view_and_on_top(page, locator) -> bool:
@@ -41,8 +63,10 @@ def test_localize_shows_moving_progress_and_the_stop_stays_in_view(server, page,
     open_app(page, app.url, "2 chains")
     set_number(page, "Particles per chain", "30")
     page.get_by_text("2 chains × 30 particles").first.wait_for()
+    wait_for_scene(page)
+    before = canvas_image(page)
     set_number(page, "Height (mm)", "100")
-    page.wait_for_timeout(1000)
+    _changed(page, before, "the display re-planned 100 mm high")
     stop = page.get_by_role("button", name="Emergency stop")
     assert _in_view_and_on_top(page, stop)
     assert stop.is_disabled()  # nothing to stop before a device is connected
@@ -54,8 +78,9 @@ def test_localize_shows_moving_progress_and_the_stop_stays_in_view(server, page,
     page.get_by_text("Discovered: 62 switches on 2 buses").first.wait_for(timeout=60_000)
     for width, height in ((1400, 900), (1280, 720)):
         page.set_viewport_size({"width": width, "height": height})
-        page.wait_for_timeout(500)
-        assert _in_view_and_on_top(page, stop), (width, height)
+        wait_until(
+            lambda: _in_view_and_on_top(page, stop), f"the stop in view at {width} x {height}"
+        )
         assert stop.is_enabled()
         page.screenshot(path=str(tmp_path / f"discovered-{width}.png"))
     page.set_viewport_size({"width": 1400, "height": 900})
@@ -71,7 +96,7 @@ def test_localize_shows_moving_progress_and_the_stop_stays_in_view(server, page,
             seen.append(texts[0])
             if len(seen) == 3:
                 page.screenshot(path=str(tmp_path / "localizing.png"))
-        page.wait_for_timeout(400)
+        page.wait_for_timeout(400)  # the poll: samples of the line as localizing goes on
     counts = [int(re.match(r"Localizing: (\d+)", t).group(1)) for t in seen]
     assert len(set(counts)) >= 3 and counts == sorted(counts), seen
     assert any("left" in t for t in seen), seen
@@ -107,37 +132,34 @@ def test_the_camera_frames_the_display_after_a_load_and_on_the_view_buttons(
 ):
     app = server()
     open_app(page, app.url, "24 chains")
-    page.wait_for_timeout(1500)
     free = page.viewport_size["width"] - 400
-    start = canvas_image(page)
+    start = still_canvas_image(page)
     page.screenshot(path=str(tmp_path / "start.png"))
     w0, h0 = _occupied_box(start, free)
     # The display fills the view: 0.60 x 0.83 of the free canvas here, 0.39 x 0.51 before.
     assert max(w0, h0) > 0.75, (w0, h0)
     assert page.get_by_text("L fold: particle on the curve").first.is_visible()
     # A taller display hangs lower: the camera follows it.
-    field = page.get_by_label("Height (mm)", exact=True)
+    field = number_field(page, "Height (mm)")
     field.fill("400")
     field.press("Enter")
     page.get_by_text("24 chains × 160 particles").first.wait_for()
-    page.wait_for_timeout(2500)
-    tall = canvas_image(page)
+    _changed(page, start, "the taller display drawn")
+    tall = still_canvas_image(page)
     w1, h1 = _occupied_box(tall, free)
     page.screenshot(path=str(tmp_path / "tall.png"))
     assert 0.75 < h1 < 0.98, (w1, h1)  # whole and large, not cut at the bottom
-    page.get_by_role("button", name="Front", exact=True).click()
-    page.wait_for_timeout(1500)
+    page.get_by_role("button", name="Front", exact=True).click()  # the camera moves (or not)
     page.screenshot(path=str(tmp_path / "front.png"))
-    w2, h2 = _occupied_box(canvas_image(page), free)
+    w2, h2 = _occupied_box(still_canvas_image(page), free)
     assert max(w2, h2) > 0.75, (w2, h2)
     page.get_by_role("button", name="Side", exact=True).click()
-    page.wait_for_timeout(1500)
     page.screenshot(path=str(tmp_path / "side.png"))
-    w3, h3 = _occupied_box(canvas_image(page), free)
+    w3, h3 = _occupied_box(still_canvas_image(page), free)
     assert h3 > 0.75 and w3 < w2, (w3, h3, w2)  # from the side the display is narrow
 
 
-def test_the_fold_animation_stays_in_sight_and_its_labels_stay_true(browser):
+def test_the_fold_animation_stays_in_sight_and_its_labels_stay_true(browser, tmp_path):
     """In-process server, so the test reads the browser's camera as the server knows it."""
     from chainfold.app.web.app import WebApp
     from chainfold.planner.files.models import example_names, read_example
@@ -150,7 +172,6 @@ def test_the_fold_animation_stays_in_sight_and_its_labels_stay_true(browser):
         assert app.wait_idle(60)
         open_app(page, app.url, "6 chains")
         page.get_by_text("Fold animation", exact=True).click()
-        page.wait_for_timeout(500)
         runs = app.animation._timeline.runs
         page.get_by_text(f"Run {runs} of {runs} — the folded plan").first.wait_for()
         client = next(iter(app.server.get_clients().values()))
@@ -164,21 +185,27 @@ def test_the_fold_animation_stays_in_sight_and_its_labels_stay_true(browser):
         step.press("Home")
         page.get_by_text(f"Run 0 of {runs}").first.wait_for()
         page.get_by_role("button", name="Play", exact=True).click()
-        page.wait_for_timeout(1200)
         # The first runs fold the bottom particles, a chain's length (1.2 m) below the rail:
         # the camera went down there.
-        follow_z = float(client.camera.look_at[2])
+        follow_z = wait_until(
+            lambda: (z := float(client.camera.look_at[2])) < -settings.height and z,
+            "the camera following the first runs down",
+            page=page,
+        )
         assert follow_z < -settings.height < framed_z, (follow_z, framed_z)
         values = []
         for _ in range(4):
             values.append(step.get_attribute("aria-valuenow"))
-            page.wait_for_timeout(250)
+            page.wait_for_timeout(250)  # real time: samples of the slider as it plays
         assert all(float(v) == int(float(v)) for v in values), values  # whole runs only
-        page.screenshot(path="/tmp/appux-animation.png")
+        page.screenshot(path=str(tmp_path / "animation.png"))
         page.get_by_role("button", name="Show folded plan").click()
         page.get_by_text(f"Run {runs} of {runs} — the folded plan").first.wait_for()
-        page.wait_for_timeout(800)
-        assert float(client.camera.look_at[2]) == pytest.approx(framed_z, abs=1.0)
+        wait_until(
+            lambda: abs(float(client.camera.look_at[2]) - framed_z) <= 1.0,
+            "the camera back at the framed plan",
+            page=page,
+        )
         assert step.get_attribute("aria-valuenow") == str(runs)
     finally:
         page.close()
@@ -186,7 +213,7 @@ def test_the_fold_animation_stays_in_sight_and_its_labels_stay_true(browser):
 
 
 def test_guidance_warnings_in_plain_words_units_and_a_caution_before_slow_settings(
-    server, page, mesh
+    server, page, mesh, tmp_path
 ):
     app = server()
     open_app(page, app.url, "24 chains")
@@ -215,16 +242,17 @@ def test_guidance_warnings_in_plain_words_units_and_a_caution_before_slow_settin
     after = page.get_by_text(re.compile(r"^Size: ")).first.inner_text()
     assert first_mm(after) == pytest.approx(1000 * first_mm(before), rel=0.02), (before, after)
     # A slow setting is asked about first; keeping the settings changes nothing.
-    field = page.get_by_label("Chains", exact=True)
+    field = number_field(page, "Chains")
     field.fill("500")
     field.press("Enter")
     page.get_by_text("This will take a while").first.wait_for()
     page.get_by_text(re.compile(r"^500 chains × 160 particles = 80,000 particles")).first.wait_for()
-    page.wait_for_timeout(500)
-    page.screenshot(path="/tmp/appux-caution.png")
-    page.get_by_role("button", name="Keep the current settings").click()
-    page.wait_for_timeout(800)
-    assert page.get_by_label("Chains", exact=True).input_value() == "24"
+    keep = page.get_by_role("button", name="Keep the current settings")
+    keep.wait_for()
+    page.screenshot(path=str(tmp_path / "caution.png"))
+    keep.click()
+    chains = number_field(page, "Chains")
+    wait_until(lambda: chains.input_value() == "24", "the Chains field back at 24", page=page)
     assert page.get_by_text("24 chains × 160 particles").first.is_visible()
     assert app.alive
 
@@ -234,7 +262,7 @@ def test_keyboard_undo_redo_labels_and_tooltips(server, page):
     open_app(page, app.url, "6 chains")
     undo = page.get_by_role("button", name=re.compile(r"^Undo"))
     assert undo.is_disabled()
-    field = page.get_by_label("Chains", exact=True)
+    field = number_field(page, "Chains")
     field.fill("4")
     field.press("Enter")
     page.get_by_text("4 chains × 160 particles").first.wait_for()
@@ -243,7 +271,7 @@ def test_keyboard_undo_redo_labels_and_tooltips(server, page):
     page.evaluate("document.activeElement.blur()")
     page.keyboard.press("Control+z")
     page.get_by_text("6 chains × 160 particles").first.wait_for()
-    assert page.get_by_label("Chains", exact=True).input_value() == "6"
+    assert number_field(page, "Chains").input_value() == "6"
     page.get_by_role("button", name="Redo: Chains 6 → 4").wait_for()
     page.keyboard.press("Control+Shift+z")
     page.get_by_text("4 chains × 160 particles").first.wait_for()
@@ -253,12 +281,12 @@ def test_keyboard_undo_redo_labels_and_tooltips(server, page):
     page.get_by_text("4 chains × 160 particles").first.wait_for()
     assert page.get_by_role("button", name=re.compile(r"^Redo")).is_disabled()
     # A field's hint shows on hover.
-    page.get_by_label("Particle mass (g)", exact=True).hover()
+    number_field(page, "Particle mass (g)").hover()
     page.get_by_text("Weight of one particle").first.wait_for()
     assert app.alive
 
 
-def test_a_long_re_plan_shows_its_stage_and_an_eta(server, page):
+def test_a_long_re_plan_shows_its_stage_and_an_eta(server, page, tmp_path):
     # 500 x 600 particles, over the display limit unless raised: a re-plan of several
     # seconds even on a fast machine (500 x 160 took 1.3 s, about when the line shows)
     app = server(env={"CHAINFOLD_MAX_DISPLAY_PARTICLES": "300000"})
@@ -272,18 +300,18 @@ def test_a_long_re_plan_shows_its_stage_and_an_eta(server, page):
     first = line.inner_text()
     assert first.endswith("(the plan shown is the previous one)"), first
     assert "24 chains × 600 particles" in summary_text(page)  # the old plan stays meanwhile
-    page.screenshot(path="/tmp/appux-replan.png")
+    page.screenshot(path=str(tmp_path / "replan.png"))
     seen = {first}
     for _ in range(800):  # until the summary shows the new plan (at most 240 s)
         if "500 chains × 600 particles" in summary_text(page):
             break
         seen.update(page.get_by_text(re.compile(r"^Re-planning: ")).all_inner_texts())
-        page.wait_for_timeout(300)
+        page.wait_for_timeout(300)  # the poll: samples of the line as the re-plan goes on
     assert "500 chains × 600 particles" in summary_text(page)
     # The share or the time moves, unless the line only came up near the end (a fast
     # machine: the re-plan took not much longer than the line's delay).
     late = re.search(r", (9\d) % — ", first) is not None
     assert len(seen) >= 2 or late, seen
-    page.wait_for_timeout(500)
-    assert page.get_by_text(re.compile(r"^Re-planning: ")).count() == 0
+    replanning = page.get_by_text(re.compile(r"^Re-planning: "))
+    wait_until(lambda: replanning.count() == 0, "the re-planning line gone", page=page)
     assert app.alive

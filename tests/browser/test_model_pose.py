@@ -10,7 +10,7 @@ from chainfold.app.web.app import WebApp
 from chainfold.planner.files.models import example_names, read_example
 from chainfold.planner.plan_model import DisplaySettings
 
-from .helpers import canvas_image, open_app, scene_region
+from .helpers import open_app, scene_region, still_canvas_image, sync_browser
 
 
 def _model_only(app: WebApp) -> None:
@@ -36,11 +36,11 @@ def test_node_pose_draws_the_model_where_the_placed_mesh_is(page):
         mesh = result.design.model.loaded.mesh
         placed = result.placed
         app.view.show_model(placed.vertices, placed.faces)  # the old way: display frame
-        page.wait_for_timeout(1500)
-        sent = scene_region(canvas_image(page)).astype(float)
+        sync_browser(app.server, page)
+        sent = scene_region(still_canvas_image(page)).astype(float)
         app.view.show_model(mesh.vertices, mesh.faces, placed.transform)  # file frame + pose
-        page.wait_for_timeout(1500)
-        posed = scene_region(canvas_image(page)).astype(float)
+        sync_browser(app.server, page)
+        posed = scene_region(still_canvas_image(page)).astype(float)
         background = np.median(sent.reshape(-1, 3), axis=0)
         model_pixels = np.linalg.norm(sent - background, axis=2) > 30
         assert model_pixels.mean() > 0.01  # the model is on screen

@@ -24,11 +24,14 @@ from chainfold.planner.plan_model import DisplaySettings
 from .conftest import Server
 from .helpers import (
     canvas_image,
+    canvas_when,
     chain_pixel,
     chain_pixel_fraction,
+    number_field,
     open_app,
     scene_region,
     still_canvas_image,
+    wait_until,
 )
 
 
@@ -50,7 +53,7 @@ def page(browser, app):
 
 def _expand(page, folder: str) -> None:
     page.get_by_text(folder, exact=True).click()
-    page.wait_for_timeout(300)
+    page.wait_for_timeout(300)  # Mantine's folder opens in a 200 ms transition (no end event)
 
 
 def _run_label(page) -> tuple[int, int]:
@@ -77,9 +80,12 @@ def test_clicking_a_chain_selects_it_in_the_inspector(app, page):
     for figure in ("Particles:", "Error:", "Curve particles L / R:"):
         assert page.get_by_text(figure).first.is_visible()
     assert page.get_by_label("Chain", exact=True).input_value() == str(index)
-    page.wait_for_timeout(800)
     # The selected chain is outlined (yellow) with its lattice: the scene changed.
-    assert _difference(scene_region(canvas_image(page)), before) > 0.2
+    canvas_when(
+        page,
+        lambda image: _difference(scene_region(image), before) > 0.2,
+        "the selected chain outlined in the scene",
+    )
 
 
 def test_fold_animation_plays_and_scrubs(app, page):
@@ -95,20 +101,27 @@ def test_fold_animation_plays_and_scrubs(app, page):
     step.focus()
     step.press("Home")  # scrub to the start: every chain straight
     page.get_by_text(f"Run 0 of {total}").first.wait_for()
-    page.wait_for_timeout(800)
-    straight = scene_region(canvas_image(page))
+    canvas_when(
+        page,
+        lambda image: _difference(scene_region(image), folded) > 1.0,
+        "the chains drawn straight",
+    )
+    straight = scene_region(still_canvas_image(page))
     assert _difference(straight, folded) > 1.0
     assert chain_pixel_fraction(straight) > 0.002  # the straight chains are drawn
     page.get_by_role("button", name="Play", exact=True).click()
-    page.wait_for_timeout(1500)
-    playing = _run_label(page)[0]
+    playing = wait_until(lambda: _run_label(page)[0], "the animation playing", page=page)
     assert 0 < playing < total
-    middle = scene_region(canvas_image(page))
-    assert _difference(middle, straight) > 0.2  # particles swing as the runs go by
+    # particles swing as the runs go by
+    canvas_when(
+        page,
+        lambda image: _difference(scene_region(image), straight) > 0.2,
+        "particles moving",
+    )
     page.get_by_role("button", name="Pause", exact=True).click()
-    page.wait_for_timeout(500)
+    page.wait_for_timeout(500)  # the page shows no sign of a pause: time for it to arrive
     held = _run_label(page)[0]
-    page.wait_for_timeout(700)
+    page.wait_for_timeout(700)  # real time: a playing animation would move on meanwhile
     assert _run_label(page)[0] == held  # paused
     step.press("End")  # scrub to the end: folded again
     page.get_by_text(f"Run {total} of {total}").first.wait_for()
@@ -134,7 +147,7 @@ def _gizmo_handle(page, without: np.ndarray, timeout_ms: float = 15_000) -> list
                 points.append((int(np.median(xs[near])), row))
             return points
         assert waited < timeout_ms, "no gizmo handle on the canvas"
-        page.wait_for_timeout(500)
+        page.wait_for_timeout(500)  # the poll (the handle is looked for on a still canvas)
         waited += 500
 
 
@@ -144,7 +157,7 @@ def _drag_up(page, x: int, y: int, pixels: int = 60) -> None:
     page.mouse.down()
     for k in range(1, 11):
         page.mouse.move(box["x"] + x, box["y"] + y - pixels * k / 10)
-        page.wait_for_timeout(40)
+        page.wait_for_timeout(40)  # real time: a hand's pace, which the drag previews follow
     page.mouse.up()
 
 
@@ -156,7 +169,7 @@ def test_dragging_the_scale_gizmo_rescales_the_model_and_undo_restores_it(app, p
     page.get_by_role("option", name="scale", exact=True).click()
     points = _gizmo_handle(page, without)
     shown = still_canvas_image(page)
-    scale = page.get_by_label("Scale", exact=True)
+    scale = number_field(page, "Scale")
     for x, y in points:  # a drag that missed the thin handle only turns the camera
         _drag_up(page, x, y)
         with contextlib.suppress(PlaywrightTimeout):
@@ -168,8 +181,11 @@ def test_dragging_the_scale_gizmo_rescales_the_model_and_undo_restores_it(app, p
     page.wait_for_function(
         "e => parseFloat(e.value) > 1.1", arg=scale.element_handle(), timeout=20_000
     )
-    page.wait_for_timeout(1000)
-    assert _difference(scene_region(canvas_image(page)), scene_region(shown)) > 1.0
+    canvas_when(
+        page,
+        lambda image: _difference(scene_region(image), scene_region(shown)) > 1.0,
+        "the model drawn rescaled",
+    )
     page.get_by_role("button", name="Undo").click()
     page.wait_for_function("e => e.value === '1'", arg=scale.element_handle(), timeout=20_000)
     page.get_by_label("Gizmo", exact=True).click()
@@ -193,5 +209,5 @@ def test_import_a_plan_file_through_the_gui(app, page, tmp_path):
     page.get_by_text("five.plan.json (imported plan, no model)").first.wait_for()
     assert page.get_by_text("Edits: 0 (on the 5 curves of the imported plan)").first.is_visible()
     assert page.get_by_label("Example", exact=True).input_value() == "(no model)"
-    assert page.get_by_label("Chains", exact=True).input_value() == "5"
+    assert number_field(page, "Chains").input_value() == "5"
     assert app.alive

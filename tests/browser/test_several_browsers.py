@@ -7,7 +7,7 @@ import re
 import time
 from pathlib import Path
 
-from .helpers import open_app, summary_text, upload
+from .helpers import number_field, open_app, summary_text, upload
 
 ASSETS = Path(__file__).resolve().parents[2] / "assets" / "examples"
 
@@ -21,7 +21,7 @@ def _settled(pages, timeout: float = 30.0) -> tuple[list[str], list[int | None]]
     """Wait until every page's Chains field and summary agree (or the timeout passes)."""
     deadline = time.monotonic() + timeout
     while True:
-        fields = [p.get_by_label("Chains", exact=True).input_value() for p in pages]
+        fields = [number_field(p, "Chains").input_value() for p in pages]
         shown = [_shown_chains(p) for p in pages]
         agreed = len(set(fields)) == 1 and len(set(shown)) == 1 and fields[0] == str(shown[0])
         if agreed or time.monotonic() > deadline:
@@ -37,7 +37,7 @@ def test_two_browsers_changing_chains_at_once_agree_with_the_plan(server, browse
             page.set_default_timeout(30_000)
             open_app(page, app.url, "8 chains")
         for trial, values in enumerate([("33", "11"), ("7", "19"), ("14", "9"), ("5", "27")]):
-            fields = [p.get_by_label("Chains", exact=True) for p in pages]
+            fields = [number_field(p, "Chains") for p in pages]
             for field, value in zip(fields, values, strict=True):
                 field.fill(value)
             for field in fields:  # both changes reach the server within milliseconds
@@ -50,7 +50,7 @@ def test_two_browsers_changing_chains_at_once_agree_with_the_plan(server, browse
             assert got_fields == [str(got_shown[0])] * 2, (trial, got_fields, got_shown)
             assert got_shown == [got_shown[0]] * 2
             # and it stays so
-            pages[0].wait_for_timeout(1500)
+            pages[0].wait_for_timeout(1500)  # real time: nothing flips back meanwhile
             assert _settled(pages, timeout=0)[0] == got_fields
         assert app.alive
     finally:
@@ -74,10 +74,10 @@ def test_a_new_browser_sees_no_stale_upload_notification(server, browser):
         deadline = time.monotonic() + 8.0  # a replayed notification would show at once
         while time.monotonic() < deadline:
             stale += late.get_by_text(re.compile("Uploading")).all_inner_texts()
-            late.wait_for_timeout(100)
+            late.wait_for_timeout(100)  # the poll of a real-time window
         assert stale == []
         open_app(late, app.url)
-        assert late.get_by_label("Chains", exact=True).input_value() == "4"
+        assert number_field(late, "Chains").input_value() == "4"
     finally:
         first.close()
         late.close()

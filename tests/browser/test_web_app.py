@@ -9,10 +9,13 @@ import numpy as np
 
 from .helpers import (
     canvas_image,
+    canvas_when,
     chain_pixel,
     chain_pixel_fraction,
+    number_field,
     open_app,
     scene_region,
+    still_canvas_image,
     upload,
 )
 
@@ -43,7 +46,7 @@ def test_bad_upload_notifies_and_keeps_the_plan(server, page, mesh, tmp_path):
     broken.write_bytes(b"solid nothing\nthis is not an STL facet\n" * 3)
     upload(page, "Upload model", broken)
     page.get_by_text("Could not load broken.stl").first.wait_for()
-    page.wait_for_timeout(1000)
+    page.wait_for_timeout(1000)  # real time: a plan wrongly replaced would show meanwhile
     assert app.alive
     assert page.get_by_text("bunny.ply").first.is_visible()
     after = scene_region(canvas_image(page))
@@ -55,21 +58,22 @@ def test_chain_count_updates_summary_and_scene(server, page):
     app = server()
     open_app(page, app.url, "24 chains")
     before = scene_region(canvas_image(page))
-    field = page.get_by_label("Chains", exact=True)
+    field = number_field(page, "Chains")
     field.fill("12")
     field.press("Enter")
     page.get_by_text("12 chains").first.wait_for()
-    page.wait_for_timeout(1500)
-    after = scene_region(canvas_image(page))
+    differs = lambda image: np.abs(image.astype(int) - before.astype(int)).mean() > 1  # noqa: E731
+    canvas_when(page, lambda image: differs(scene_region(image)), "the scene redrawn")
+    after = scene_region(still_canvas_image(page))
     assert chain_pixel_fraction(after) > 0.002
-    assert np.abs(after.astype(int) - before.astype(int)).mean() > 1  # the scene changed
+    assert differs(after)  # the scene changed
 
 
 def test_brush_stroke_by_clicking_the_scene_then_undo(server, page):
     app = server()
     open_app(page, app.url)
     page.get_by_label("Brush", exact=True).check()
-    page.get_by_label("Brush strength (mm)").fill("40")
+    number_field(page, "Brush strength (mm)").fill("40")
     image = canvas_image(page)
     x, y = chain_pixel(image)
     box = page.locator("canvas").first.bounding_box()

@@ -8,6 +8,7 @@ AVR toolchain or simavr is absent (``python3 dev.py test`` as root installs them
 
 from __future__ import annotations
 
+import fcntl
 import functools
 import shutil
 import subprocess
@@ -27,9 +28,13 @@ def firmware_build() -> str | None:
     if missing or not SIMAVR_HEADER.exists():
         what = ", ".join(missing + ([] if SIMAVR_HEADER.exists() else ["libsimavr-dev"]))
         return f"firmware toolchain absent ({what}): apt-get install gcc-avr avr-libc libsimavr-dev"
-    result = subprocess.run(
-        ["make", "-C", str(FIRMWARE_DIR)], capture_output=True, text=True, timeout=300
-    )
+    # One make at a time: parallel test workers (pytest-xdist) each call this once; the
+    # first builds, the others wait on the lock and find everything up to date.
+    with open(FIRMWARE_DIR / "Makefile", "rb") as makefile:
+        fcntl.flock(makefile, fcntl.LOCK_EX)
+        result = subprocess.run(
+            ["make", "-C", str(FIRMWARE_DIR)], capture_output=True, text=True, timeout=300
+        )
     if result.returncode != 0:
         pytest.fail(f"make -C hardware/firmware failed:\n{result.stdout}\n{result.stderr}")
     return None
