@@ -158,3 +158,33 @@ def test_kinds_fixed_by_the_same_change_are_one_fix():
         "Lower Particle mass (g) to 0.5: chains the straps cannot unlock 24 → 0, chains over "
         "the thread's strength 20 → 0, front miss 3 → 3 mm (checked)"
     )
+
+
+def test_a_newer_design_stops_the_check_of_an_older_one(app):
+    _checked(app)
+    old = app.session.result
+    assert not app.fix_checker._stale(old)
+    app.session.change(lambda d: d.with_settings(d.settings.with_(particles_per_chain=32)))
+    assert app.wait_idle(60)
+    assert app.fix_checker._stale(old)  # its check stops before its next dry run
+    assert app.ctx.fixes_of(old) is None  # and is never shown with the newer plan
+    # a check asked to stop runs no dry run
+    planned = []
+    check = app.fix_checker._check.__func__  # the same check, with a stand-in pipeline
+
+    class Pipeline:
+        def compute(self, design):
+            planned.append(design)
+            raise AssertionError("a stopped check planned")
+
+        def analyse(self, plan):
+            return app.pipeline.analyse(plan)
+
+    stand_in = type("Checker", (), {"pipeline": Pipeline(), "budget": app.fix_checker.budget})()
+    stand_in._stale = lambda result: True
+    _, stopped = check(stand_in, app.session.result)
+    assert stopped.cancelled and planned == []
+    assert isinstance(_checked(app), FixCheck)  # the newest design gets its own check
+    app.session.undo()
+    app.ctx.design_replaced()
+    assert app.wait_idle(60)

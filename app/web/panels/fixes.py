@@ -36,6 +36,10 @@ SLOTS = 3
 LABEL = 36
 
 
+class _Stale(Exception):
+    """Raised by a dry run's progress callback to stop it: a newer design was asked for."""
+
+
 class FixChecker:
     """Checks the fixes of every shown plan in the background; ``ctx.fixes_ready`` tells
     the panels. Create it before the panels that show fixes, so that a new plan reads
@@ -58,26 +62,35 @@ class FixChecker:
         return self.worker.wait_idle(timeout)
 
     def _stale(self, result: PlanResult) -> bool:
-        """A newer check or design waits, or the shown plan is no longer this one."""
+        """A newer check waits, or a newer design was asked for (waiting or being planned),
+        or the shown plan is no longer this one."""
         session = self.ctx.session
         shown = session.result
         return (
             self.worker.pending
-            or session.replanner.pending
+            or session.replanner.latest_generation != result.generation
             or shown is None
             or shown.generation != result.generation
         )
 
     def _check(self, result: PlanResult) -> tuple[PlanResult, FixCheck]:
-        check = checked_fixes(
-            result.design,
-            result.plan,
-            lambda design: self.pipeline.compute(design).plan,
-            self.budget,
-            notices=warning_texts(result.plan, result.analysis),
-            analyse=lambda plan: self.pipeline.analyse(plan).problems,
-            cancelled=lambda: self._stale(result),
-        )
+        def progress(fraction: float, stage: str) -> None:
+            # a dry run stops at its next stage once stale: the user's re-plan goes first
+            if self._stale(result):
+                raise _Stale
+
+        try:
+            check = checked_fixes(
+                result.design,
+                result.plan,
+                lambda design: self.pipeline.compute(design, progress).plan,
+                self.budget,
+                notices=warning_texts(result.plan, result.analysis),
+                analyse=lambda plan: self.pipeline.analyse(plan).problems,
+                cancelled=lambda: self._stale(result),
+            )
+        except _Stale:
+            check = FixCheck(result.design, (), 0, 0.0, cancelled=True)
         return result, check
 
     def _publish(self, done: tuple[PlanResult, FixCheck], generation: int) -> None:
