@@ -287,3 +287,21 @@ def test_chainfold_plan_of_a_project_keeps_its_silhouette_and_the_option_overrid
     assert data["source"]["silhouette_mm"] == 60.0
     assert abs(data["relief"]["front_mm"] - 60.0) <= L
     capsys.readouterr()
+
+
+def test_the_app_summary_says_nothing_shows_and_words_the_fix_once(plate):
+    from chainfold.app.web.panels.guidance import advise
+    from chainfold.app.web.panels.summary_text import low_relief, summary_markdown
+
+    flat = plan_design(Design(model=plate, settings=SETTINGS))
+    text = summary_markdown("plate.stl", flat)
+    assert "Visible relief: front 15.0 mm" in text
+    assert "**Nothing of the model shows:**" in text and "(e.g. 45)" in text
+    assert low_relief(flat).fields["flat"]
+    worded = [a for a in advise(flat.extra["warnings"]) if "*Silhouette depth (mm)*" in a.fix]
+    assert len(worded) == 1 and "45 or more" in worded[0].fix
+    assert "hardly anything of the model shows" in worded[0].what
+    raised = plan_design(Design(model=plate, settings=SETTINGS, silhouette=40.0))
+    text = summary_markdown("plate.stl", raised)
+    assert "silhouette 40 mm" in text and "Nothing of the model shows" not in text
+    assert low_relief(raised) is None
