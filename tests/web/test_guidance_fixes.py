@@ -188,3 +188,17 @@ def test_a_newer_design_stops_the_check_of_an_older_one(app):
     app.session.undo()
     app.ctx.design_replaced()
     assert app.wait_idle(60)
+
+
+def test_a_dry_run_in_flight_stops_at_its_next_stage(app):
+    """The user's re-plan goes first: a dry run stops once a newer design is asked for."""
+    calls = []
+
+    def stale(result) -> bool:  # fresh before the first dry run and its first stage
+        calls.append(result)
+        return len(calls) > 2
+
+    stand_in = type("Checker", (), {"pipeline": app.pipeline, "budget": app.fix_checker.budget})()
+    stand_in._stale = stale
+    _, stopped = app.fix_checker._check.__func__(stand_in, app.session.result)
+    assert stopped.cancelled and len(calls) == 3
