@@ -10,8 +10,17 @@
    time against the paper's model T(N, k) = t_setup + k t_config + t_SMA + N t_mot,
    at the measured and the nominal motor speed (ratio sim / model).
 
+3. The virtual chain's own speed (wall and CPU time of this process): discover and
+   localize the app's default display (24 chains of 160 particles) on the fast path (the
+   default: transaction-level 1-Wire buses, OW_ACCESS, the in-process direct path)
+   against the path it replaced (bit-level buses, protocol 3's single 1-Wire commands,
+   bytes in process), both in this run: the old one on 24 x 40 and 24 x 80 (24 x 160
+   with ``--full``: minutes) and scaled to 24 x 160 by its switch writes, the
+   ratio measured where both ran.
+
 Run: python3 dev.py bench localize [N ...]           (the Python controller)
      python3 dev.py bench localize --firmware [N ...]  (both; with N: the firmware only)
+     python3 dev.py bench localize --speed [--full]    (section 3 only)
 """
 
 from __future__ import annotations
@@ -150,8 +159,61 @@ def fold_figures() -> None:
     )
 
 
+#: The path the fast virtual chain replaced (docs/protocol.md "The virtual chain's speed").
+OLD_PATH = "&bus=bits&access=0&direct=0"
+
+
+def timed_localize(chains: int, particles: int, extra: str = "") -> dict:
+    """Wall and CPU seconds of discover + localize on the in-process virtual chain."""
+    where = f"chainfoldsim://?chains={chains}&particles={particles}&seed=0&speed=max{extra}"
+    with DeviceSession(where) as session:
+        start_ms = session.rig.controller.time_ms()
+        wall, cpu = time.perf_counter(), time.process_time()
+        session.discover()
+        report = session.localize(force=True)
+        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+        device_s = (session.rig.controller.time_ms() - start_ms) / 1000.0
+        truth = [c["roms"] for c in session.rig.link.port.controller.snapshot()["chains"]]
+        assert session.chains() == truth, "wrong order"
+    return {"wall": wall, "cpu": cpu, "writes": report.switch_writes, "device_s": device_s}
+
+
+def speed_figures(full: bool) -> None:
+    print("\nthe virtual chain's speed: discover + localize, wall / CPU s of this process")
+    print(f"  {'display':9} {'path':5} {'wall s':>8} {'CPU s':>8} {'device s':>9}  old/fast CPU")
+    sizes = [(24, 40), (24, 80)] + ([(24, 160)] if full else [])
+    old, fast = {}, {}
+    for size in sizes:
+        old[size] = timed_localize(*size, OLD_PATH)
+        fast[size] = timed_localize(*size)
+    fast.setdefault((24, 160), timed_localize(24, 160))
+    for size in sorted(set(old) | set(fast)):
+        label = f"{size[0]} x {size[1]}"
+        for name, runs in (("old", old), ("fast", fast)):
+            if size in runs:
+                r = runs[size]
+                ratio = (
+                    f"{old[size]['cpu'] / r['cpu']:8.1f}" if name == "fast" and size in old else ""
+                )
+                print(
+                    f"  {label:9} {name:5} {r['wall']:8.2f} {r['cpu']:8.2f} {r['device_s']:9.1f}"
+                    f"  {ratio}"
+                )
+    if (24, 160) not in old:
+        big = fast[(24, 160)]
+        per_write = old[(24, 80)]["cpu"] / old[(24, 80)]["writes"]
+        scaled = per_write * big["writes"]
+        print(
+            f"  24 x 160  old   scaled by switch writes from 24 x 80: about {scaled:.0f} s CPU"
+            f" = {scaled / big['cpu']:.1f} x the fast path's {big['cpu']:.2f} s"
+        )
+
+
 def main() -> int:
     args = sys.argv[1:]
+    if "--speed" in args:
+        speed_figures("--full" in args)
+        return 0
     firmware = "--firmware" in args
     sizes = [int(a) for a in args if a != "--firmware"]
     if not (firmware and sizes):
@@ -164,6 +226,7 @@ def main() -> int:
         localize_figures("firmware", sizes or [30, 84])
     if not sizes:
         fold_figures()
+        speed_figures(full=False)
     return 0
 
 

@@ -37,7 +37,9 @@ def register(subparsers) -> None:
     parser.add_argument("--chains", type=int, default=1, help="chains (one bus each), default 1")
     parser.add_argument("--particles", type=int, default=3, help="particles per chain, default 3")
     parser.add_argument(
-        "--speed", default="1", help="simulated ms per real ms, or 'max' (default 1: real time)"
+        "--speed",
+        default="max",
+        help="simulated ms per real ms, or 'max' (the default: no waiting; 1 is real time)",
     )
     parser.add_argument(
         "--edge", type=float, default=10.0, help="particle edge l in mm (default 10)"

@@ -194,15 +194,21 @@ class SimChain:
         (heat monotonic at constant current: the peak is at an end, and it is unlocked
         iff h >= 1, or it was at its reference and h >= the relock fraction)."""
         # heat_after for one strap, in floats (the same formula, no arrays)
-        h_inf = self._steady_per_ma2 * float(self._flowing[p, k]) ** 2
-        decay = math.exp(-(self.clock.now - float(self._t_ref[p, k])) / self.profile.strap_tau_ms)
-        h = h_inf + (float(self._h_ref[p, k]) - h_inf) * decay
-        relock = self.profile.strap_relock_fraction
-        unlocked = h >= 1.0 - EPS or (bool(self._unlocked[p, k]) and h >= relock)
-        self._unlocked[p, k] = unlocked and not self._stuck[p]
-        self._h_ref[p, k], self._t_ref[p, k] = h, self.clock.now
-        self._heat_peak[p] = max(self._heat_peak[p], h)
-        if self.progress[p] <= EPS and self._unlocked[p].any():
+        now, profile = self.clock.now, self.profile
+        h_inf = self._steady_per_ma2 * self._flowing.item(p, k) ** 2
+        decay = math.exp((self._t_ref.item(p, k) - now) / profile.strap_tau_ms)
+        h = h_inf + (self._h_ref.item(p, k) - h_inf) * decay
+        was = self._unlocked.item(p, k)
+        unlocked = (h >= 1.0 - EPS or (was and h >= profile.strap_relock_fraction)) and not (
+            self._stuck.item(p)
+        )
+        if unlocked != was:
+            self._unlocked[p, k] = unlocked
+        self._h_ref[p, k] = h
+        self._t_ref[p, k] = now
+        if h > self._heat_peak.item(p):
+            self._heat_peak[p] = h
+        if (unlocked or self._unlocked.item(p, 1 - k)) and self.progress.item(p) <= EPS:
             self._heat[p, k] = h
             self._heat_side[p] = self._unlocked_side(p)
 

@@ -70,6 +70,10 @@ DEVICE_ID = "chainfold-sim"
 MAX_STEP_MS = 5.0
 MAX_WAIT_MS = 600_000.0
 MAX_OW_BYTES = 32
+#: The refusal of a malformed OW_ACCESS transaction (the firmware's words too).
+ACCESS_FORM = (
+    f"an access is HEX:COUNT (0..{MAX_ACCESS_WRITE} bytes written, 0..{MAX_ACCESS_READ} read)"
+)
 EPS = 1e-9
 
 
@@ -598,15 +602,13 @@ class VirtualController:
         for token in args[1:]:
             text, colon, count = token.partition(":")
             try:
-                data, reads = bytes.fromhex(text), int(count)
+                data = bytes.fromhex(text) if colon and not text.count(" ") else None
             except ValueError:
-                raise _Refused(ErrorCode.BAD_COMMAND, "an access is HEX:COUNT") from None
-            if not colon or len(data) > MAX_ACCESS_WRITE or not 0 <= reads <= MAX_ACCESS_READ:
-                raise _Refused(
-                    ErrorCode.BAD_COMMAND,
-                    f"an access writes 0..{MAX_ACCESS_WRITE} and reads 0..{MAX_ACCESS_READ} bytes",
-                )
-            accesses.append((data, reads))
+                data = None
+            one_digit = len(count) == 1 and "0" <= count <= str(MAX_ACCESS_READ)
+            if data is None or not one_digit or len(data) > MAX_ACCESS_WRITE:
+                raise _Refused(ErrorCode.BAD_COMMAND, ACCESS_FORM)
+            accesses.append((data, int(count)))
         # the time first, in one step (the bus is unpowered, nothing else moves), then the
         # traffic: the first reset pays what OW_RESET would (initialisation, resync)
         spent = self._reset_ms(index) + (len(accesses) - 1) * self.config.byte_ms

@@ -49,6 +49,14 @@ FRAMES = [
     ("OW_TRIPLETS", "0", "65", "00"),
     ("OW_TRIPLETS", "0", "8", "ZZ"),
     ("OW_TRIPLETS", "0", "8", "00"),
+    ("OW_ACCESS", "9", ":0"),
+    ("OW_ACCESS", "0"),
+    ("OW_ACCESS", "0", "ZZ:2"),
+    ("OW_ACCESS", "0", "CC:9"),
+    ("OW_ACCESS", "0", "CCF5:12"),
+    ("OW_ACCESS", "0", "CC"),
+    ("OW_ACCESS", "0", "00" * 17 + ":0"),
+    ("OW_ACCESS", "0", ":0", "CCF5:2", "33:8", "CC5AFE01:2", "CCF5:2", "CC5AFF00:2"),
     ("BUS", "POWER", "PPP", "100"),
     ("BUS", "POWER", "PX", "100"),
     ("BUS", "POWER", "L-", "100"),  # protocol 1's sides
@@ -57,6 +65,8 @@ FRAMES = [
     ("BUS", "POWER", "P-", "6000"),
     ("BUS", "POWER", "P-", "abc"),
     ("BUS", "SIDEWAYS"),
+    ("BUS", "POWER", "P-", "300"),
+    ("OW_ACCESS", "0", ":0"),  # refused on a powered bus, which the refusal switches off
     ("BUS", "POWER", "P-", "300"),
     ("OW_RESET", "0"),
     ("CURRENT",),
@@ -83,16 +93,21 @@ FRAMES = [
 ]
 
 #: Named fields whose values both controllers must report alike.
-AGREED = {"v", "buses", "pmax", "quiet", "bus", "motor"}
+AGREED = {"v", "buses", "pmax", "quiet", "bus", "motor", "ext"}
+#: Commands whose positional answers both must give alike (the bus's own bytes).
+SAME_VALUES = {"OW_ACCESS"}
 #: Named fields whose values differ by nature (clocks, encoder, timings).
 VARYING = {"t", "enc", "on_ms"}
 #: Named fields only the firmware sends: its version in HELLO (hosts ignore it).
 FIRMWARE_ONLY = {"fw"}
 
 
-def _shape(reply) -> tuple:
-    """What must agree in one reply: kind and code, error text, fields (see the top)."""
+def _shape(reply, values: bool = False) -> tuple:
+    """What must agree in one reply: kind and code, error text, fields (see the top);
+    ``values``: the positional fields themselves too."""
     fields = reply.fields
+    if values and reply.kind.value == "OK":
+        return ("OK", *fields)
     if reply.kind.value == "ERR":
         text = tuple(f.split("=")[0] + "=" if f.split("=")[0] in VARYING else f for f in fields)
         return ("ERR", *text)
@@ -133,7 +148,8 @@ def transcript(tmp_path, *options: str) -> list[tuple]:
             elif frame is TAKEOVER:
                 out.append((frame, _takeover(link)))
             else:
-                out.append((frame, _shape(link.command(*frame))))
+                reply = link.command(*frame)
+                out.append((frame, _shape(reply, values=frame[0] in SAME_VALUES)))
     return out
 
 
@@ -164,6 +180,9 @@ def test_both_speak_protocol_3_refuse_the_old_polarities_and_hand_over_to_a_new_
             replies.setdefault(frame, []).append(reply)
         hello = dict(replies[("HELLO",)][0][3])
         assert hello["v"] == "3" and hello["quiet"] == "1000" and hello["pmax"] == "5000"
+        assert hello["ext"] == "access"  # both offer OW_ACCESS
+        accessed = replies[FRAMES[[f[0] for f in FRAMES].index("OW_ACCESS") + 7]][0]
+        assert accessed[0] == "OK" and accessed[1:3] == ("1:", "1:0F0F")  # idle: latches 1
         assert replies[ALIVE] == [[], []]  # the keep-alive has no reply, idle or powered
         for old in ("F-", "-S"):
             assert replies[("BUS", "POWER", old, "100")][0][:2] == ("ERR", "BAD_COMMAND")

@@ -53,7 +53,10 @@ def _motor_running(state_file) -> bool:
 def test_status_during_a_fold_is_refused_naming_the_folding_process(tmp_path):
     plan = write_fold_plan(tmp_path / "plan.json", ["RLLRS", "LLRRS"])
     # real time (speed 1): the fold takes seconds, long enough to be interrupted
-    with virtual_chain(tmp_path, "--chains", "2", "--particles", "5") as (pty, state_file):
+    with virtual_chain(tmp_path, "--chains", "2", "--particles", "5", "--speed", "1") as (
+        pty,
+        state_file,
+    ):
         folding = subprocess.Popen(
             [*CLI, "device", "--port", pty, "fold", str(plan)],
             stdout=subprocess.PIPE,

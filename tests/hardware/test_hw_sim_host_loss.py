@@ -26,7 +26,7 @@ SLOW_DUTY = "1"
 
 @pytest.fixture
 def link(tmp_path):
-    with virtual_chain(tmp_path, "--particles", "3") as (pty, state):
+    with virtual_chain(tmp_path, "--particles", "3", "--speed", "1") as (pty, state):
         port = serial.Serial(pty, timeout=0.02)
         raw = RawLink(port)
         raw.state = state

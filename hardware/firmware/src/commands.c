@@ -19,6 +19,9 @@
 
 #define MAX_OW_BYTES 32
 #define MAX_TRIPLETS 64
+#define MAX_ACCESSES 7     /* OW_ACCESS: transactions per frame (MAX_ARGS less the bus) */
+#define MAX_ACCESS_WRITE 16 /* ... bytes each writes */
+#define MAX_ACCESS_READ 8   /* ... bytes each reads */
 
 static uint8_t buses;                  /* masters found at start-up */
 static uint8_t first_reset[MAX_BUSES]; /* the master is not configured yet */
@@ -193,6 +196,7 @@ static err_t cmd_hello(uint8_t argc, char **argv, reply_t *reply)
     reply_addf(reply, "pmax=%lu", (unsigned long)PMAX_MS);
     reply_addf(reply, "quiet=%lu", (unsigned long)HOST_QUIET_MS);
     reply_add(reply, "fw=" FIRMWARE_VERSION);
+    reply_add(reply, "ext=access");
     return E_OK;
 }
 
@@ -208,11 +212,11 @@ static err_t cmd_status(uint8_t argc, char **argv, reply_t *reply)
     return E_OK;
 }
 
-static err_t cmd_ow_reset(uint8_t argc, char **argv, reply_t *reply)
+/* A reset pulse with OW_RESET's rules: the master's first initialisation, the
+ * re-synchronisation of every master after a power phase, a plain pulse otherwise. */
+static err_t bus_reset(uint8_t bus, uint8_t *presence, reply_t *reply)
 {
-    uint8_t bus, presence = 0;
-    err_t e = one_wire_bus(argc, argv, &bus, reply);
-    if (e != E_OK) return e;
+    err_t e = E_OK;
     uint32_t start = clock_ms();
     if (first_reset[bus]) {
         e = ow_configure(bus); /* the master's first initialisation */
@@ -227,9 +231,66 @@ static err_t cmd_ow_reset(uint8_t argc, char **argv, reply_t *reply)
     if (e != E_OK) return e;
     first_reset[bus] = 0;
     need_reset[bus] = 0;
-    e = ow_reset(bus, &presence);
-    if (e != E_OK) return master_error(e, bus, reply);
+    e = ow_reset(bus, presence);
+    return e != E_OK ? master_error(e, bus, reply) : E_OK;
+}
+
+static err_t cmd_ow_reset(uint8_t argc, char **argv, reply_t *reply)
+{
+    uint8_t bus, presence = 0;
+    err_t e = one_wire_bus(argc, argv, &bus, reply);
+    if (e == E_OK) e = bus_reset(bus, &presence, reply);
+    if (e != E_OK) return e;
     reply_add(reply, presence ? "1" : "0");
+    return E_OK;
+}
+
+/* One access of OW_ACCESS, "HEX:COUNT": its bytes and read count, or -1. */
+static int8_t access_of(char *token, uint8_t *data, uint8_t *count)
+{
+    char *colon = strchr(token, ':');
+    if (!colon || !colon[1] || colon[2]) return -1; /* one digit: 0..8 */
+    if (colon[1] < '0' || colon[1] > '0' + MAX_ACCESS_READ) return -1;
+    *count = (uint8_t)(colon[1] - '0');
+    *colon = 0;
+    int16_t n = unhex(token, data, MAX_ACCESS_WRITE);
+    *colon = ':';
+    return n < 0 ? -1 : (int8_t)n;
+}
+
+/* OW_ACCESS BUS HEX:R...: per access a reset pulse, HEX written, R bytes read; answered
+ * "P:HEX" each. Every access is checked before anything reaches the bus. */
+static err_t cmd_ow_access(uint8_t argc, char **argv, reply_t *reply)
+{
+    uint8_t bus, data[MAX_ACCESS_WRITE], count, presence, read[MAX_ACCESS_READ];
+    static const char HEX[] = "0123456789ABCDEF";
+    err_t e = one_wire_bus(argc, argv, &bus, reply);
+    if (e != E_OK) return e;
+    if (argc < 2 || argc - 1 > MAX_ACCESSES) {
+        reply_addf(reply, "1..%u accesses", MAX_ACCESSES);
+        return E_BAD_COMMAND;
+    }
+    for (uint8_t i = 1; i < argc; i++) {
+        if (access_of(argv[i], data, &count) < 0) {
+            return bad(reply, "an access is HEX:COUNT (0..16 bytes written, 0..8 read)");
+        }
+    }
+    for (uint8_t i = 1; i < argc; i++) {
+        int8_t n = access_of(argv[i], data, &count);
+        e = bus_reset(bus, &presence, reply);
+        for (int8_t j = 0; e == E_OK && j < n; j++) e = ow_write_byte(bus, data[j]);
+        for (uint8_t j = 0; e == E_OK && j < count; j++) e = ow_read_byte(bus, &read[j]);
+        if (e != E_OK) return master_error(e, bus, reply);
+        char text[2 + 2 * MAX_ACCESS_READ + 1];
+        text[0] = presence ? '1' : '0';
+        text[1] = ':';
+        for (uint8_t j = 0; j < count; j++) {
+            text[2 + 2 * j] = HEX[read[j] >> 4];
+            text[3 + 2 * j] = HEX[read[j] & 15];
+        }
+        text[2 + 2 * count] = 0;
+        reply_add(reply, text);
+    }
     return E_OK;
 }
 
@@ -452,6 +513,7 @@ static const command_t COMMANDS[] = {
     {"OW_READ", cmd_ow_read},
     {"OW_TRIPLET", cmd_ow_triplet},
     {"OW_TRIPLETS", cmd_ow_triplets},
+    {"OW_ACCESS", cmd_ow_access},
     {"BUS", cmd_bus},
     {"CURRENT", cmd_current},
     {"WAIT", cmd_wait},
