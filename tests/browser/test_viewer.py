@@ -38,11 +38,10 @@ def app_page(browser):
     from chainfold.planner.files.models import example_names, read_example
     from chainfold.planner.plan_model import DisplaySettings
 
-    names = example_names()
-    if "building.stl" not in names:
-        pytest.skip("the bundled building example is missing")
+    if "head.ply" not in example_names():
+        pytest.skip("the bundled head example is missing")
     settings = DisplaySettings(chains=16, particles_per_chain=160, height=300.0)
-    app = WebApp(port=0, model=read_example("building.stl"), settings=settings)
+    app = WebApp(port=0, model=read_example("head.ply"), settings=settings)
     page = browser.new_page()
     try:
         assert app.wait_idle(60)
@@ -162,7 +161,7 @@ def test_the_legend_lists_every_colour_drawn_and_an_overflow_is_drawn_in_its_col
 ):
     app, page = app_page
     _click_view(page, "Fit")
-    set_number(page, "Particles per chain", "45")  # too few for the building: overflows
+    set_number(page, "Particles per chain", "45")  # too few for the head: overflows
     wait_until(lambda: app.session.result.design.settings.particles_per_chain == 45, "the re-plan")
     assert app.wait_idle(60)
     sync_browser(app.server, page)

@@ -48,8 +48,10 @@ class ViewOptions:
         self.beside = False  # and, in it, the model beside the display at the same scale
 
 
-#: What the Viewer scene hides: the planning aids, the model, the device's copy, the handles.
+#: What the Viewer scene hides: the planning lights (it has its own), the planning aids, the
+#: model, the device's copy, the handles.
 VIEWER_HIDES = (
+    "/lights",
     "/model",
     "/chains",
     "/rungs",
@@ -341,6 +343,7 @@ class SceneView:
         with self._lock, self._server.atomic():
             self.options.viewer = bool(on)
             if on:
+                self._viewer_lights()
                 self._show_surface()
             else:
                 self._scene.remove_by_name("/viewer")
@@ -378,6 +381,15 @@ class SceneView:
             return None
         lo, hi, _ = box
         return np.array([[(lo, hi)[i >> k & 1][k] for k in range(3)] for i in range(8)], float)
+
+    def _viewer_lights(self) -> None:
+        """A room's light: a soft ambient and a light from above the viewer's left that
+        rakes across the wall, so the relief reads by its shading (the planning lights,
+        from the front, light every slope alike)."""
+        self._scene.add_light_ambient("/viewer/lights/ambient", intensity=1.1)
+        self._scene.add_light_directional(
+            "/viewer/lights/rake", intensity=1.8, position=(900.0, 700.0, 1400.0)
+        )
 
     def _show_surface(self) -> None:
         plan = self._plan
