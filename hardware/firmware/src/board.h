@@ -9,7 +9,7 @@
 #include <avr/io.h>
 
 #define FIRMWARE_ID "chainfold-mega2560"
-#define FIRMWARE_VERSION "0.3.0"
+#define FIRMWARE_VERSION "0.3.1"
 #define PROTOCOL_VERSION 3
 
 /* UART0 (USB): the host link, 8N1. */
