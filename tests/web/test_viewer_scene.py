@@ -60,12 +60,16 @@ def _visible(server, name: str) -> bool | None:
 
 def test_the_viewer_scene_draws_the_surface_and_hides_the_aids(server, view, model):
     plan = synthetic_plan(depth=60.0)
+    view.setup(plan.display)  # the planning lights, wall and rail
     view.show_model(*model, _placement())
     view.show_plan(plan)
     assert _visible(server, "/chains") and _visible(server, "/model")
     view.set_viewer(True)
     for name in ("/model", "/chains", "/rungs", "/curves"):
         assert _visible(server, name) is False, name
+    # the room's light replaces the planning lights (hidden with their group)
+    assert _visible(server, "/lights") is False
+    assert server.scene.get_handle_by_name("/viewer/lights/rake") is not None
     surface = server.scene.get_handle_by_name("/viewer/surface")
     vertices = np.asarray(surface.vertices, dtype=np.float64)
     # the surface's front in each chain's plane is the chain's front-most particle edge
@@ -82,6 +86,7 @@ def test_the_viewer_scene_draws_the_surface_and_hides_the_aids(server, view, mod
     view.set_viewer(False)
     assert server.scene.get_handle_by_name("/viewer/surface") is None
     assert _visible(server, "/chains") and _visible(server, "/model") and _visible(server, "/rungs")
+    assert _visible(server, "/lights")
     assert "/model" in VIEWER_HIDES and "/device" in VIEWER_HIDES
 
 

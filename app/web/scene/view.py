@@ -338,8 +338,9 @@ class SceneView:
     # -- the Viewer camera's scene ------------------------------------------------
     def set_viewer(self, on: bool) -> None:
         """The scene a viewer sees (on) or the planning scene (off): the display's surface
-        (``planner.display.display_mesh.display_surface``) shaded in one colour, the wall and
-        the rail; the model, the particles' colours, the aids and the device's copy hidden."""
+        (``planner.display.display_mesh.display_surface``) shaded in one colour under a room's
+        light, the wall and the rail; the planning lights, the model, the particles' colours,
+        the aids and the device's copy hidden."""
         with self._lock, self._server.atomic():
             self.options.viewer = bool(on)
             if on:
