@@ -103,7 +103,10 @@ class AppContext:
             self._fixes = (result.generation, True)
 
     def fixes_ready(self, result: PlanResult, check) -> None:
+        """The fix check of ``result`` is done (dropped when a newer plan is shown)."""
         with self._lock:
+            if self._fixes is not None and self._fixes[0] > result.generation:
+                return
             self._fixes = (result.generation, check)
         for listener in self._fix_listeners:
             listener(result)

@@ -12,6 +12,8 @@ re-plans the checked design from them). ``FixPanel`` shows the result in the Sum
 
 from __future__ import annotations
 
+import threading
+
 import viser
 
 from chainfold.app.web.context import AppContext, Tone
@@ -126,11 +128,16 @@ class FixPanel:
                 self.slots.append((text, button))
         self.status.visible = False
         self._fixes: list = []  # (FixCheck, Trial) per shown slot
+        self._lock = threading.Lock()  # a new plan (re-planner) and a check (its worker)
         ctx.on_result(self._planned)
         ctx.on_fixes(self.show)
 
     def _planned(self, result: PlanResult) -> None:
         """A new plan is on screen: its fixes are being checked."""
+        with self._lock:
+            self._show_checking(result)
+
+    def _show_checking(self, result: PlanResult) -> None:
         self._fixes = []
         for text, button in self.slots:
             text.visible = button.visible = False
@@ -140,9 +147,14 @@ class FixPanel:
 
     def show(self, result: PlanResult) -> None:
         """The check of the shown plan is done: its fixes, or what to try."""
-        check = self.ctx.fixes_of(result)
-        if not isinstance(check, FixCheck):
-            return
+        with self._lock:
+            shown = self.ctx.session.result
+            check = self.ctx.fixes_of(result)
+            current = shown is not None and shown.generation == result.generation
+            if isinstance(check, FixCheck) and current:
+                self._show_fixes(result, check)
+
+    def _show_fixes(self, result: PlanResult, check: FixCheck) -> None:
         fixes = fix_groups(check)[:SLOTS]
         self._fixes = [(check, group[0].fix) for group in fixes]
         for k, (text, button) in enumerate(self.slots):
