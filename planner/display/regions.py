@@ -125,8 +125,12 @@ def _graph(segments: np.ndarray, gap: float) -> tuple[np.ndarray, np.ndarray]:
                 target[b] = min(target[b], target[a])
             edges = target[edges]
             edges = edges[edges[:, 0] != edges[:, 1]]
-    edges = np.unique(np.sort(edges, axis=1), axis=0)
-    return nodes, edges
+    # each undirected edge once, in the order of np.unique(np.sort(edges, 1), axis=0), by
+    # one integer per edge (rows of two sorted ids, lexicographic: low * n + high)
+    count = len(nodes)
+    low, high = np.minimum(edges[:, 0], edges[:, 1]), np.maximum(edges[:, 0], edges[:, 1])
+    key = np.unique(low.astype(np.int64) * count + high)
+    return nodes, np.stack([key // count, key % count], axis=1)
 
 
 def _simple_loops(nodes: np.ndarray, edges: np.ndarray) -> list[Polygon] | None:
