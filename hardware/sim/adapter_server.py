@@ -21,6 +21,7 @@ from chainfold.hardware.sim.device import VirtualController
 from chainfold.hardware.sim.ds2480b import Ds2480b
 from chainfold.hardware.sim.ports import FdPort
 from chainfold.hardware.sim.server import serve_on_pty
+from chainfold.hardware.sim.serving import serve_loop
 
 __all__ = ["AdapterServer", "serve_ds2480b_pty", "adapter_snapshot"]
 
@@ -52,20 +53,22 @@ class AdapterServer:
             self.on_change(adapter_snapshot(self.controller))
 
     def serve(self, stop) -> None:
-        """Answer the host's bytes until ``stop()``."""
+        """Answer the host's bytes until ``stop()`` (``serve_loop``)."""
+        serve_loop(stop, self._turn, self._publish, self._publish)
+
+    def _turn(self) -> None:
+        """One packet from the host: a flush, or bytes the chip answers."""
+        packet = self.port.read(0.05)
+        if not packet:
+            return
+        if packet[0] != 0:  # a control packet
+            if packet[0] & TIOCPKT_FLUSHWRITE:
+                self.chip.host_flushed()
+            return
+        answer = self.chip.feed(packet[1:])
+        if answer:
+            self.port.write(answer)
         self._publish()
-        while not stop():
-            packet = self.port.read(0.05)
-            if not packet:
-                continue
-            if packet[0] != 0:  # a control packet
-                if packet[0] & TIOCPKT_FLUSHWRITE:
-                    self.chip.host_flushed()
-                continue
-            answer = self.chip.feed(packet[1:])
-            if answer:
-                self.port.write(answer)
-            self._publish()
 
 
 def serve_ds2480b_pty(config: SimConfig, state_file: str | None, out: TextIO = sys.stdout) -> None:

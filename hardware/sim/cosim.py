@@ -54,6 +54,7 @@ from chainfold.hardware.sim.ds2482 import Ds2482
 from chainfold.hardware.sim.faults import NoisyChannel
 from chainfold.hardware.sim.i2c import I2cBus
 from chainfold.hardware.sim.ports import FdPort, raw_pty_until_signal
+from chainfold.hardware.sim.serving import serve_loop
 from chainfold.hardware.sim.spool import Spool
 from chainfold.hardware.sim.state import snapshot
 from chainfold.planner.errors import InputError
@@ -183,14 +184,9 @@ class FirmwareBridge:
 
     # -- the lockstep loop ----------------------------------------------------------------
     def serve(self, stop: Callable[[], bool]) -> None:
-        """Run slices until ``stop()``; the harness is gone and the state final afterwards."""
-        self._publish()
-        try:
-            while not stop():
-                if not self.step():
-                    break
-        finally:
-            self.close()
+        """Run slices until ``stop()``; the harness is gone and the state final afterwards
+        (``serve_loop``)."""
+        serve_loop(stop, self.step, self._publish, self.close)
 
     def close(self) -> None:
         """End the harness: the board loses power, motor and commutator fall off."""

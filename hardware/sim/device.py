@@ -59,6 +59,7 @@ from chainfold.hardware.sim.config import BusModel, SimConfig
 from chainfold.hardware.sim.fast_bus import FastBus
 from chainfold.hardware.sim.faults import line_noise
 from chainfold.hardware.sim.mechanics import ChainMechanics
+from chainfold.hardware.sim.serving import serve_loop
 from chainfold.hardware.sim.spool import Spool
 from chainfold.hardware.sim.state import snapshot
 
@@ -202,7 +203,6 @@ class VirtualController:
         self._last_seq: int | None = None
         self._last_reply: ReplyFrame | None = None
         self._running_seq: int | None = None
-        self._drive, self._duty = MotorMode.OFF, 0.0
         self._real_debt = 0.0
         self._last_keepalive = 0.0
         self._host_seen = time.monotonic()
@@ -250,13 +250,8 @@ class VirtualController:
 
     # -- the serving loop -----------------------------------------------------------------
     def serve(self, stop: Callable[[], bool]) -> None:
-        """Serve until ``stop()`` is true; leaves motor and power off."""
-        self._publish()
-        try:
-            while not stop():
-                self.step(0.05, stop)
-        finally:
-            self.shut_down()
+        """Serve until ``stop()`` is true; leaves motor and power off (``serve_loop``)."""
+        serve_loop(stop, lambda: self.step(0.05, stop), self._publish, self.shut_down)
 
     def step(
         self, timeout: float, stop: Callable[[], bool] = lambda: False, host_waiting: bool = False
@@ -422,7 +417,7 @@ class VirtualController:
         """Let ``dt`` ms of simulated time pass: heat straps, turn the motor, enforce
         limits, pace, poll."""
         self.time_ms += dt
-        changed = self.spool.advance(dt, self._duty, self._drive)
+        changed = self.spool.advance(dt)
         if self.bus_mode is BusMode.POWER:
             self.power_ms += dt
             if self.power_ms > self.power_limit_ms + EPS:
@@ -446,7 +441,7 @@ class VirtualController:
         with the motor off at speed max nothing can (the heat model is exact for any
         step), so one step reaches the next event: the silent-after fault, if any."""
         if (
-            self._drive is not MotorMode.OFF
+            self.spool.drive is not MotorMode.OFF
             or self.bus_mode is BusMode.POWER
             or not math.isinf(self.config.speed)
         ):
@@ -470,8 +465,7 @@ class VirtualController:
             self._send(ReplyFrame(self._running_seq, ReplyKind.BUSY))
 
     def _set_motor(self, mode: MotorMode, duty: float = 0.0) -> None:
-        self._drive, self._duty = mode, duty
-        self.spool.advance(0.0, duty, mode)
+        self.spool.set_drive(mode, duty)
 
     def _all_off(self) -> None:
         self._set_motor(MotorMode.OFF)

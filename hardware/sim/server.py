@@ -4,21 +4,15 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable
-from typing import Protocol, TextIO
+from typing import TextIO
 
 from chainfold.hardware.sim.config import SimConfig
 from chainfold.hardware.sim.device import VirtualController
 from chainfold.hardware.sim.ports import FdPort, raw_pty_until_signal
+from chainfold.hardware.sim.serving import Server
 from chainfold.hardware.sim.state import StateFileWriter
 
 __all__ = ["Server", "serve_on_pty", "serve_pty"]
-
-
-class Server(Protocol):
-    """A controller serving one port (the Python controller, the firmware bridge)."""
-
-    def serve(self, stop: Callable[[], bool]) -> None:
-        """Serve until ``stop()``; motor and power off and the state final afterwards."""
 
 
 def serve_on_pty(

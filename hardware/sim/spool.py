@@ -1,15 +1,18 @@
 """Motor, spool, encoder and bus power of the virtual chain: the one mechanics driver.
 
 Both controllers move the world through a ``Spool``: the Python virtual controller
-(hardware/sim/device.py) from its commands (``set_power``, ``advance``), the firmware
+(hardware/sim/device.py) from its commands (``set_power``, ``set_drive``, ``advance``),
+the firmware
 in simavr (hardware/sim/cosim.py) from its pins (``step``). The rules
 (docs/hardware.md): the straps heat while their bus carries power and their nodes
 drive them (hardware/sim/chain.py); the motor winds at ``duty`` of its nominal speed
 (counts_per_particle per t_motor_nominal_ms) and only when every chain can take up
 thread (one spool) and their tensions together stay within the motor's pull at the
-spool; it unwinds at the unfolding speed until every thread is out, where the
-end-stop switch closes; the encoder misses ``encoder-slip`` cycles at the start of
-every winding run. ``current_ma`` is each bus's current sense, for both controllers.
+spool (the motor's state is the Spool's alone: its driver input ``drive``/``duty``, set
+by the Python controller's commands or the firmware's pins); it unwinds at the
+unfolding speed until every thread is out, where the end-stop switch closes; the
+encoder misses ``encoder-slip`` cycles at the start of every winding run.
+``current_ma`` is each bus's current sense, for both controllers.
 """
 
 from __future__ import annotations
@@ -56,7 +59,9 @@ class Spool:
         self.unwind_rate = profile.counts_per_particle / per_particle
         self.thread = 0.0
         self.encoder = 0.0
-        self.motor = MotorMode.OFF
+        self.motor = MotorMode.OFF  # what the motor does (off while the duty is 0)
+        self.drive = MotorMode.OFF  # the motor driver's input: direction ...
+        self.duty = 0.0  # ... and duty (0..1 of the nominal speed)
         self.powered = [False] * len(chains)
         self.slip_left = 0.0  # encoder cycles still to miss in this winding run
         self._current_rng = np.random.default_rng([config.seed, 2])
@@ -72,10 +77,17 @@ class Spool:
         for chain, on in zip(self.chains, self.powered, strict=True):
             chain.heat_for(0.0, on)
 
-    def advance(self, dt_ms: float, duty: float, mode: MotorMode) -> bool:
-        """Let ``dt_ms`` pass with the motor in ``mode`` at ``duty`` (0..1); the straps
-        heat as the buses' power says. True when a particle changed."""
+    def set_drive(self, mode: MotorMode, duty: float = 0.0) -> bool:
+        """The motor driver's input from now on: ``mode`` at ``duty`` (0..1); a new winding
+        run starts its encoder slip at once. True when a particle changed."""
+        self.drive, self.duty = mode, duty
+        return self.advance(0.0)
+
+    def advance(self, dt_ms: float) -> bool:
+        """Let ``dt_ms`` pass with the motor as driven (``set_drive``); the straps heat as
+        the buses' power says. True when a particle changed."""
         self.clock.now += dt_ms  # every chain's clock; the power does not change here
+        duty, mode = self.duty, self.drive
         if duty <= 0:
             mode = MotorMode.OFF
         if mode is MotorMode.FOLD and self.motor is not MotorMode.FOLD:
@@ -91,7 +103,8 @@ class Spool:
         """The firmware's slice: the commutator outputs ``pins`` (``powered_from_pins``),
         the motor at ``duty`` (0..1) winding or unwinding. True when a particle changed."""
         self.set_power(powered_from_pins(pins, len(self.chains)))
-        return self.advance(dt_ms, duty, MotorMode.FOLD if winding else MotorMode.RELEASE)
+        self.drive, self.duty = (MotorMode.FOLD if winding else MotorMode.RELEASE), duty
+        return self.advance(dt_ms)
 
     def can_wind(self) -> bool:
         """Every chain can take up thread and the motor can pull their tensions together
