@@ -262,7 +262,12 @@ class _CellDistance:
 
 def _path_length(points: np.ndarray) -> np.ndarray:
     """(n,) float: the length along (n, 2) points from the first to each."""
-    step = np.concatenate([[0.0], np.linalg.norm(np.diff(points, axis=0), axis=1)])
+    if len(points) == 0:
+        return np.zeros(0)
+    du, dv = np.diff(points[:, 0]), np.diff(points[:, 1])
+    step = np.empty(len(points))
+    step[0] = 0.0
+    np.sqrt(du * du + dv * dv, out=step[1:])  # = np.linalg.norm(np.diff(points), axis=1)
     return np.cumsum(step)
 
 
