@@ -166,6 +166,7 @@ class Timeline:
             finally:
                 if threading.current_thread().name == "chainfold-replanner":
                     self.marks.setdefault("plan_cpu", time.thread_time() - start)
+                    self.marks.setdefault("planned_cpu", time.thread_time())
 
         pipeline.compute = cpu_timed
         self._wrap(view, "show_plan", "show_plan")
@@ -173,6 +174,7 @@ class Timeline:
 
         def published(result):
             self.marks.setdefault("panels", time.perf_counter())
+            self.marks.setdefault("published_cpu", time.thread_time())
             self.marker.value = self.expected
             try:
                 analyse(result)
@@ -248,6 +250,7 @@ def time_change(app, tab, timeline, start, during_check: bool = False) -> dict[s
     out["total"] = (arrived - m["change"]) * 1000
     out["typed"] = (arrived - started) * 1000
     out["plan_cpu"] = m["plan_cpu"] * 1000
+    out["scene_cpu"] = (m["published_cpu"] - m["planned_cpu"]) * 1000
     if timeline.computed != 1:
         raise SystemExit(f"{timeline.computed} plans were computed for one change")
     return out
@@ -279,16 +282,17 @@ def main() -> int:
 
     def brush():
         k = next(counter)
-        stroke = BrushStroke(0.0, 60.0, -150.0 + 10 * (k % 20), radius=40.0, strength=5.0)
+        stroke = BrushStroke(0.0, 60.0, -150.0 + 0.5 * k, radius=40.0, strength=5.0)
         started = time.perf_counter()
         app.session.change(lambda d: d.with_edit(stroke))
         return started
 
     def pitch_change():
-        return field_change(pitch, 15.0 + 0.25 * (next(counter) % 40))()
+        return field_change(pitch, 15.0 + 0.01 * next(counter))()
 
     cases = {
-        "particles per chain": lambda: field_change(particles, 120 + next(counter) % 2 * 10 + 10)(),
+        # a new value every time: nothing of it planned before
+        "particles per chain": lambda: field_change(particles, 120 + next(counter))(),
         "pitch (re-section)": pitch_change,
         "brush stroke": brush,
     }
@@ -320,14 +324,15 @@ def main() -> int:
         print(
             f"{name:20s} {median['total']:9.1f} {stages_ms} {base:9.1f} "
             f"{median['total'] / base:6.2f}  {verdict}  {median['settle']:7.1f} "
-            f"{median['typed']:7.1f} {median['plan_cpu']:8.1f}"
+            f"{median['typed']:7.1f} {median['plan_cpu']:8.1f} {median['scene_cpu']:9.1f}"
         )
     print(
         "(medians; total: from Session.change to the tab's having it all, the target's span;"
         " uncached: the same change with the memo and caches emptied first;\n settle: the "
         "field's message to Session.change (a typed number is committed once it has rested "
         "number_field.SETTLE_S); typed: settle + total;\n plan CPU: the plan's CPU time, "
-        "which other work on the machine does not lengthen; fix check on: the pitch change "
+        "which other work on the machine does not lengthen; scene CPU: the publish's (scene, "
+        "labels, selection, panels);\n fix check on: the pitch change "
         "made while the last plan's fixes are being dry-run)"
     )
     fidelity_against_reference(app)
@@ -408,6 +413,8 @@ class StageProfile:
         self.top: dict[str, str] = {}
 
     def measure(self, name, app, tab, timeline, start) -> None:
+        """CPU time per stage over REPEATS changes (wrapped functions only), then
+        cProfile's top functions over as many more (the profiler slows what it watches)."""
         spent: dict[str, float] = defaultdict(float)
         originals = []
         for module, function, label in self.WRAPPED:
@@ -416,20 +423,30 @@ class StageProfile:
             setattr(module, function, self._timed(original, label, spent))
         profile = cProfile.Profile()
         compute = app.pipeline.compute
+        profiling = False
 
         def profiled(*args, **kwargs):
             if threading.current_thread().name != "chainfold-replanner":
                 return compute(*args, **kwargs)  # the fix check's dry runs
+            if profiling:
+                profile.enable()
+                try:
+                    return compute(*args, **kwargs)
+                finally:
+                    profile.disable()
             thread = time.thread_time()
-            profile.enable()
             try:
                 return compute(*args, **kwargs)
             finally:
-                profile.disable()
                 spent["plan (all stages)"] += time.thread_time() - thread
 
         app.pipeline.compute = profiled
         try:
+            for _ in range(REPEATS):
+                time_change(app, tab, timeline, start)
+            for module, function, original in originals:
+                setattr(module, function, original)
+            profiling = True
             for _ in range(REPEATS):
                 time_change(app, tab, timeline, start)
         finally:
@@ -455,7 +472,7 @@ class StageProfile:
         return timed
 
     def report(self) -> None:
-        print("\nCPU ms per change, by stage of the plan (under the profiler's clock):")
+        print("\nCPU ms per change, by stage of the plan (the re-planner's thread):")
         for name, row in self.rows.items():
             parts = ", ".join(f"{k} {v:.1f}" for k, v in sorted(row.items(), key=lambda kv: -kv[1]))
             print(f"  {name}: {parts}")
