@@ -8,6 +8,10 @@ already holds sends nothing, so a client whose echo came last keeps a different 
 ``show`` therefore always sends the value to every client (late joiners included, through
 viser's message buffer, where the newest update of a field replaces the older ones).
 
+``keep_local``: a field whose keystrokes viser should not echo to the other clients (a
+number field: its server commits the text and shows the result to everyone,
+app/web/number_field.py), so two people typing at once do not type into each other's text.
+
 ``take_upload``: an upload button keeps its last file as its value; the panels take the
 content and the button lets go of it, so a refused upload does not stay in memory.
 
@@ -27,7 +31,7 @@ import threading
 
 import viser
 
-__all__ = ["forget_upload_acks", "show", "take_upload"]
+__all__ = ["forget_upload_acks", "keep_local", "show", "take_upload"]
 
 #: How long after an upload its acknowledgements stay buffered, so the uploading client
 #: (whose connection may lag behind the buffer) still receives the last one.
@@ -35,7 +39,13 @@ ACK_GRACE_S = 2.0
 
 
 def show(handle, value) -> None:
-    """Set the shared field ``handle`` to ``value`` and send it to every client."""
+    """Set the shared field ``handle`` to ``value`` and send it to every client (a
+    NumberField shows itself: number_field)."""
+    from chainfold.app.web.number_field import NumberField  # (it imports this module)
+
+    if isinstance(handle, NumberField):
+        handle.show(value)
+        return
     handle.value = value  # the server's state (no message when it already holds value)
     try:
         from viser._messages import GuiUpdateMessage
@@ -46,6 +56,12 @@ def show(handle, value) -> None:
         )
     except (AttributeError, ImportError):  # another viser version: its own sync only
         pass
+
+
+def keep_local(handle) -> None:
+    """Stop viser from echoing ``handle``'s updates from one client to the others."""
+    with contextlib.suppress(AttributeError):  # another viser: it echoes, as before
+        handle._impl.sync_cb = None
 
 
 def take_upload(handle) -> tuple[str, bytes]:

@@ -1,19 +1,28 @@
 """The "Display" panel: the physical display's settings, each with its unit; a change re-plans.
 
-A value the planner refuses (DisplaySettings raises InputError, a limit of docs/limits.md
-included) gives a notification and the field goes back to the design's value. Settings that
-make a slow re-plan (hundreds of chains) are asked about first, in a dialog. The fields are
-shared by every browser: after each change, and when a plan of the current design is
-published, every client's fields are set to that design (shared_fields.show), so no client
-keeps a value the plan on screen was not made from.
+The numbers are checked fields (number_field): a text that is not a number is refused
+there. A number the planner refuses (DisplaySettings raises InputError, a limit of
+docs/limits.md included) gives a notification and the field goes back to the design's
+value. Settings that make a slow re-plan (hundreds of chains) are asked about first, in a
+dialog. The fields are shared by every browser (docs/app.md "Several browsers"):
+
+- a committed field changes only its own setting of the current design (read under the
+  session's lock), never the values other fields happen to hold, so two changes at once
+  both count and the one committed last wins;
+- every change, undo, redo and published plan is followed by ``show_design``, which
+  reads the current design under this panel's lock and shows it to every client, so a
+  snapshot taken before a newer change can never be shown after it.
 """
 
 from __future__ import annotations
+
+import threading
 
 import viser
 
 from chainfold.app.web.context import AppContext, Tone
 from chainfold.app.web.design.session import PlanResult
+from chainfold.app.web.number_field import add_number_field
 from chainfold.app.web.panels.guidance import slow_settings_caution
 from chainfold.app.web.shared_fields import show
 from chainfold.planner import limits
@@ -23,6 +32,24 @@ from chainfold.planner.errors import InputError
 
 __all__ = ["DisplayPanel"]
 
+FILL = "fill"
+
+
+def changed(design: Design, name: str, value) -> Design:
+    """``design`` with one display setting (a DisplaySettings field name, or "fill") set to
+    ``value``; the same object when nothing changes. InputError for a refused value.
+
+    A standoff equal to the one the edge length gives (l/2) keeps following the edge length.
+    """
+    if name == FILL:
+        fill = FillMode.parse(value).value
+        return design if fill == design.fill else design.with_fill(fill)
+    current = design.settings
+    if name == "standoff" and current.standoff is None and value == current.bracket_standoff:
+        return design
+    settings = current.with_(**{name: value})
+    return design if settings == current else design.with_settings(settings)
+
 
 class DisplayPanel:
     def __init__(self, ctx: AppContext) -> None:
@@ -30,56 +57,54 @@ class DisplayPanel:
         s = ctx.session.design.settings
         gui = ctx.server.gui
         with gui.add_folder("Display"):
-            self.chains = gui.add_number(
+            self.chains = add_number_field(
+                ctx,
                 "Chains",
                 s.chains,
-                min=1,
-                max=512,
-                step=1,
+                whole=True,
+                low=1,
+                high=512,
                 hint="Chains hanging from the rail, side by side; the display's width is "
                 "chains × pitch",
             )
-            self.pitch = gui.add_number(
-                "Pitch (mm)",
-                s.pitch,
-                min=0.1,
-                step=0.5,
-                hint="Distance between chains",
+            self.pitch = add_number_field(
+                ctx, "Pitch (mm)", s.pitch, low=0.1, hint="Distance between chains"
             )
-            self.edge = gui.add_number(
+            self.edge = add_number_field(
+                ctx,
                 "Edge length (mm)",
                 s.edge_length,
-                min=0.1,
-                step=0.5,
+                low=0.1,
                 hint="Length l of a particle's rigid edge: the size of one fold",
             )
-            self.particles = gui.add_number(
+            self.particles = add_number_field(
+                ctx,
                 "Particles per chain",
                 s.particles_per_chain,
-                min=1,
-                max=int(limits.PARTICLES.value()),  # docs/limits.md
-                step=1,
+                whole=True,
+                low=1,
+                high=int(limits.PARTICLES.value()),  # docs/limits.md
                 hint="Particles in each chain; a curve that needs more overflows",
             )
-            self.height = gui.add_number(
+            self.height = add_number_field(
+                ctx,
                 "Height (mm)",
                 s.height,
-                min=1.0,
-                step=5.0,
+                low=1.0,
                 hint="How far below the rail the display reaches (the model is fitted into it)",
             )
-            self.standoff = gui.add_number(
+            self.standoff = add_number_field(
+                ctx,
                 "Standoff (mm)",
                 s.bracket_standoff,
-                min=0.0,
-                step=0.5,
+                low=0.0,
                 hint="Bracket distance from the wall; l/2 keeps particles in front of it",
             )
-            self.mass = gui.add_number(
+            self.mass = add_number_field(
+                ctx,
                 "Particle mass (g)",
                 s.particle_mass_g,
-                min=0.01,
-                step=0.1,
+                low=0.01,
                 hint="Weight of one particle: the thread force a fold needs grows with it "
                 "(Forces panel)",
             )
@@ -90,70 +115,59 @@ class DisplayPanel:
                 hint="How pieces of a slice that do not touch the wall are handled",
             )
         self._modals: dict[int, tuple] = {}  # client id -> (open dialog, the settings it asks)
-        for handle in self._fields():
-            handle.on_update(self._changed)
+        self._show_lock = threading.Lock()
+        for name, field in self._numbers().items():
+            field.on_update(
+                lambda event, name=name: self._changed(event.client, name, event.target.value)
+            )
+        self.fill.on_update(
+            lambda event: event.client and self._changed(event.client, FILL, self.fill.value)
+        )
         ctx.on_design(self.show_design)
         ctx.on_result(self._result_shown)
 
-    def _fields(self):
-        return (
-            self.chains,
-            self.pitch,
-            self.edge,
-            self.particles,
-            self.height,
-            self.standoff,
-            self.mass,
-            self.fill,
-        )
+    def _numbers(self) -> dict:
+        """The number fields by the DisplaySettings field each sets."""
+        return {
+            "chains": self.chains,
+            "pitch": self.pitch,
+            "edge_length": self.edge,
+            "particles_per_chain": self.particles,
+            "height": self.height,
+            "standoff": self.standoff,
+            "particle_mass_g": self.mass,
+        }
 
-    def _changed(self, event: viser.GuiEvent) -> None:
-        if event.client is None:  # show_design setting the fields
-            return
+    def _changed(self, client: viser.ClientHandle | None, name: str, value) -> None:
+        """``client`` set the setting ``name`` to ``value``: change it in the current design."""
+
+        def update(design: Design) -> Design:
+            return changed(design, name, value)
+
         try:
-            values = dict(
-                chains=int(round(self.chains.value)),
-                pitch=float(self.pitch.value),
-                edge_length=float(self.edge.value),
-                particles_per_chain=int(round(self.particles.value)),
-                height=float(self.height.value),
-                standoff=float(self.standoff.value),
-                particle_mass_g=float(self.mass.value),
-            )
-            fill = FillMode.parse(self.fill.value).value
-
-            def update(design: Design) -> Design:
-                current = design.settings
-                if current.standoff is None and values["standoff"] == current.bracket_standoff:
-                    values["standoff"] = None  # keep "l/2" following the edge length
-                settings = current.with_(**values)
-                if settings == current and fill == design.fill:
-                    return design
-                return design.with_settings(settings).with_fill(fill)
-
             design = self.ctx.session.design
             target = update(design)
             caution = slow_settings_caution(target.settings)
-            if caution and not slow_settings_caution(design.settings) and event.client:
-                self._confirm(event.client, caution, update, (target.settings, target.fill))
-                return
-            self.ctx.session.change(update)
+            if caution and not slow_settings_caution(design.settings) and client:
+                self._confirm(client, caution, update, (target.settings, target.fill))
+            else:
+                self.ctx.session.change(update)
         except (InputError, ValueError, TypeError) as error:
-            self.ctx.notify(event.client, "Display settings not changed", str(error), Tone.ERROR)
+            self.ctx.notify(client, "Display settings not changed", str(error), Tone.ERROR)
         # Whatever won (this change, another browser's, or neither), every client shows it.
-        self.show_design(self.ctx.session.design)
+        self.show_design()
 
     def _result_shown(self, result: PlanResult) -> None:
         """A plan of the current design is on screen: every client's fields show its design."""
         design = self.ctx.session.design
         if result.design is design or result.design == design:
-            self.show_design(design)
+            self.show_design()
 
     def _confirm(self, client: viser.ClientHandle, caution: str, update, key) -> None:
         """Ask before settings that make a slow re-plan (guidance.slow_settings_caution).
 
-        The same settings asked again (a field re-sends its value when the dialog takes
-        the focus) keep the open dialog."""
+        The same settings asked again keep the open dialog. Until the answer, the fields
+        show the current design (the dialog names what it asks)."""
         previous = self._modals.pop(client.client_id, None)
         if previous is not None:
             if previous[1] == key:
@@ -174,21 +188,32 @@ class DisplayPanel:
                 self.ctx.session.change(update)
             except InputError as error:
                 self.ctx.notify(client, "Display settings not changed", str(error), Tone.ERROR)
-                self.show_design(self.ctx.session.design)
+            self.show_design()
 
         @cancel.on_click
         def _(event: viser.GuiEvent) -> None:
             self._modals.pop(client.client_id, None)
             modal.close()
-            self.show_design(self.ctx.session.design)
+            self.show_design()
 
-    def show_design(self, design: Design) -> None:
-        s = design.settings
-        show(self.chains, s.chains)
-        show(self.pitch, s.pitch)
-        show(self.edge, s.edge_length)
-        show(self.particles, s.particles_per_chain)
-        show(self.height, s.height)
-        show(self.standoff, s.bracket_standoff)
-        show(self.mass, s.particle_mass_g)
-        show(self.fill, design.fill)
+    def show_design(self, design: Design | None = None) -> None:
+        """Every client's fields show the session's current design.
+
+        ``design`` (what a listener was handed) is not used: a snapshot may be older than
+        the design by the time it is shown; the current one is read under the lock, so the
+        last show always shows the last design."""
+        with self._show_lock:
+            current = self.ctx.session.design
+            s = current.settings
+            values = {
+                "chains": s.chains,
+                "pitch": s.pitch,
+                "edge_length": s.edge_length,
+                "particles_per_chain": s.particles_per_chain,
+                "height": s.height,
+                "standoff": s.bracket_standoff,
+                "particle_mass_g": s.particle_mass_g,
+            }
+            for name, field in self._numbers().items():
+                field.show(values[name])
+            show(self.fill, current.fill)

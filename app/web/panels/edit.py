@@ -6,6 +6,7 @@ there (brush on). Handles are transform gizmos constrained to the chain's plane
 it records one. Undo / Redo say what they undo (design.describe) and are disabled
 when there is nothing; Ctrl+Z, Ctrl+Shift+Z and Ctrl+Y (Cmd on a Mac) trigger them
 through viser's command hotkeys, which leave a focused text field's own undo alone.
+The brush's radius and strength are checked number fields (number_field).
 The brush's reach is drawn as a ring where it last acted (scene.brush).
 """
 
@@ -19,6 +20,7 @@ import viser
 from chainfold.app.web.context import AppContext, Tone
 from chainfold.app.web.design.describe import describe
 from chainfold.app.web.design.session import PlanResult
+from chainfold.app.web.number_field import add_number_field
 from chainfold.app.web.scene.brush import BrushRing
 from chainfold.app.web.scene.picking import pick_chain
 from chainfold.planner.display.edits import (
@@ -75,18 +77,18 @@ class EditPanel:
                 options=[PULL, PUSH],
                 hint="Pull out: towards the viewer; push in: towards the wall",
             )
-            self.radius = gui.add_number(
+            self.radius = add_number_field(
+                ctx,
                 "Brush radius (mm)",
                 BRUSH_RADIUS_MM,
-                min=1.0,
-                step=1.0,
+                low=1.0,
                 hint="How far a stroke reaches, across chains and along them (the ring)",
             )
-            self.strength = gui.add_number(
+            self.strength = add_number_field(
+                ctx,
                 "Brush strength (mm)",
                 BRUSH_STRENGTH_MM,
-                min=0.1,
-                step=1.0,
+                low=0.1,
                 hint="How far the surface moves at the stroke's centre (less towards the ring)",
             )
             self.handles_on = gui.add_checkbox(

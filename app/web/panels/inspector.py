@@ -3,9 +3,17 @@
 The selected chain is highlighted in the scene with its lattice, curve and
 particle outlines (SceneView.show_selection); the panel lists its status,
 particles used, error and warnings.
+
+The folder starts folded; a chain picked in the scene opens it. viser 1.1.1 has no call
+that opens a folder: its client reads ``expand_by_default`` once, when the folder is
+created, and keeps the open state in the browser (an update of the prop is ignored). So
+the panel builds its folder again, open, at the same place (its ``order``), with the same
+choice and text, whenever a chain is picked in the scene.
 """
 
 from __future__ import annotations
+
+import threading
 
 import viser
 
@@ -16,6 +24,7 @@ from chainfold.planner.plan_model import ChainPlan
 __all__ = ["InspectorPanel", "chain_markdown"]
 
 NONE = "none"
+PICK = "Pick a chain here or click one in the scene."
 
 
 def chain_markdown(chain: ChainPlan) -> str:
@@ -48,18 +57,30 @@ def chain_markdown(chain: ChainPlan) -> str:
 class InspectorPanel:
     def __init__(self, ctx: AppContext) -> None:
         self.ctx = ctx
-        gui = ctx.server.gui
-        with gui.add_folder("Chain inspector", expand_by_default=False):
-            self.choice = gui.add_dropdown(
-                "Chain",
-                options=[NONE],
-                initial_value=NONE,
-                hint="The chain to outline with its lattice and curve (or click one in the scene)",
-            )
-            self.text = gui.add_markdown("Pick a chain here or click one in the scene.")
-        self.choice.on_update(self._chosen)
+        self._lock = threading.Lock()  # the folder and its handles are replaced together
+        self.folder = None
+        self._build(expanded=False, options=[NONE], value=NONE, text=PICK)
         ctx.on_result(self._result)
         ctx.on_selection(self._selected)
+
+    def _build(self, expanded: bool, options, value: str, text: str) -> None:
+        """(Re)create the folder with its choice and text; the old one goes."""
+        gui = self.ctx.server.gui
+        old = self.folder
+        order = old.order if old is not None else None
+        if old is not None:
+            old.remove()
+        with gui.add_folder(
+            "Chain inspector", expand_by_default=expanded, order=order
+        ) as self.folder:
+            self.choice = gui.add_dropdown(
+                "Chain",
+                options=options,
+                initial_value=value,
+                hint="The chain to outline with its lattice and curve (or click one in the scene)",
+            )
+            self.text = gui.add_markdown(text)
+        self.choice.on_update(self._chosen)
 
     def _chosen(self, event: viser.GuiEvent) -> None:
         if event.client is None:
@@ -69,16 +90,23 @@ class InspectorPanel:
 
     def _result(self, result: PlanResult) -> None:
         options = [NONE] + [str(c.index) for c in result.plan.chains]
-        if tuple(options) != tuple(self.choice.options):
-            self.choice.options = options
-        self._show(self.ctx.selected, result)
+        with self._lock:
+            if tuple(options) != tuple(self.choice.options):
+                self.choice.options = options
+            self._show(self.ctx.selected, result)
 
     def _selected(self, index: int | None) -> None:
-        self.choice.value = NONE if index is None else str(index)
-        self._show(index, self.ctx.session.result)
+        value = NONE if index is None else str(index)
+        with self._lock:
+            if index is not None and self.choice.value != value:
+                # picked in the scene (the dropdown already holds what it chose): open it
+                self._build(True, self.choice.options, value, self.text.content)
+            else:
+                self.choice.value = value
+            self._show(index, self.ctx.session.result)
 
     def _show(self, index: int | None, result: PlanResult | None) -> None:
         if result is None or index is None or index >= len(result.plan.chains):
-            self.text.content = "Pick a chain here or click one in the scene."
+            self.text.content = PICK
             return
         self.text.content = chain_markdown(result.plan.chains[index])

@@ -20,6 +20,7 @@ import numpy as np
 import viser
 
 from chainfold.app.web.context import AppContext, Tone
+from chainfold.app.web.number_field import add_number_field
 from chainfold.app.web.panels.guidance import model_size_line
 from chainfold.app.web.panels.ifc_checklist import IfcChecklist
 from chainfold.app.web.shared_fields import show, take_upload
@@ -151,12 +152,12 @@ class ModelPanel:
                 step=1.0,
                 hint="Turn the placed model about its centre, about X, Y, Z in this order",
             )
-            self.scale = gui.add_number(
+            self.scale = add_number_field(  # a checked number field (number_field)
+                ctx,
                 "Scale",
                 1.0,
-                min=0.01,
-                max=100.0,
-                step=0.05,
+                low=0.01,
+                high=100.0,
                 hint="Scale the placed model about its centre (after Fit)",
             )
             self.reset = gui.add_button(
