@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import cProfile
 import io
+import multiprocessing
 import pstats
 import statistics
 import sys
@@ -76,6 +77,54 @@ def relief_stl() -> bytes:
 
 
 class BrowserTab:
+    """A browser tab in a process of its own (as a browser is: its decoding does not
+    take the server's interpreter lock): a ``TabClient`` driven through a pipe."""
+
+    def __init__(self, url: str) -> None:
+        context = multiprocessing.get_context("spawn")
+        self._pipe, child = context.Pipe()
+        self._process = context.Process(target=_tab_process, args=(url, child), daemon=True)
+        self._process.start()
+        if self._pipe.recv() != "connected":
+            raise SystemExit("the benchmark's tab could not connect")
+
+    def send_value(self, uuid: str, value) -> float:
+        """Send a field's new value; returns the time it was sent (perf_counter)."""
+        self._pipe.send(("send", uuid, value))
+        return self._pipe.recv()
+
+    def wait_for(self, uuid: str, value: str, timeout: float = 120.0) -> float:
+        """The time (perf_counter, one clock for every process) ``value`` arrived."""
+        self._pipe.send(("wait", uuid, value, timeout))
+        answer = self._pipe.recv()
+        if isinstance(answer, str):
+            raise TimeoutError(answer)
+        return answer
+
+    def close(self) -> None:
+        self._pipe.send(("close",))
+        self._process.join(5)
+
+
+def _tab_process(url: str, pipe) -> None:
+    """The tab's process: connect, then answer the benchmark's requests."""
+    tab = TabClient(url)
+    pipe.send("connected")
+    while True:
+        request = pipe.recv()
+        if request[0] == "send":
+            pipe.send(tab.send_value(request[1], request[2]))
+        elif request[0] == "wait":
+            try:
+                pipe.send(tab.wait_for(*request[1:]))
+            except TimeoutError as error:
+                pipe.send(str(error))
+        else:
+            tab.close()
+            return
+
+
+class TabClient:
     """A websocket client of the app's viser server: receives what a browser tab receives
     and sends a field's change as a browser does (a GuiUpdateMessage)."""
 
@@ -348,6 +397,9 @@ def fidelity_against_reference(app: WebApp) -> None:
     """The fidelity figures of the last pitch change's chains: the planner's
     (``chain_fidelity``) against the straightforward reference, the same figures asserted."""
     design = app.session.design
+    checker = getattr(app, "fix_checker", None)
+    if checker is not None:
+        checker.wait_idle(120)
     calls = []
 
     def recorded(*args):
@@ -360,23 +412,24 @@ def fidelity_against_reference(app: WebApp) -> None:
         app.pipeline.compute(design)
     finally:
         chain_plans.chain_fidelity = chain_fidelity
-    fast_ms, got = _median_ms(lambda: [chain_fidelity(*args) for args in calls])
-    ref_ms, want = _median_ms(lambda: [reference_fidelity(*args[:4]) for args in calls], 1)
+    fast_ms, got = _median_ms(lambda: [chain_fidelity(*args) for args in calls], cpu=True)
+    ref_ms, want = _median_ms(lambda: [reference_fidelity(*args[:4]) for args in calls], 1, True)
     for a, b in zip(got, want, strict=True):
         assert a.as_dict() == b.as_dict(), (a, b)
     print(
-        f"{'fidelity figures':20s} {fast_ms:9.1f} ms for the {len(calls)} chains of a re-section"
-        f" (uncached); the straightforward reference {ref_ms:.1f} ms: ratio "
+        f"{'fidelity figures':20s} {fast_ms:9.1f} ms CPU for the {len(calls)} chains of a "
+        f"re-section (uncached); the straightforward reference {ref_ms:.1f} ms: ratio "
         f"{fast_ms / ref_ms:.3f}, the same figures"
     )
 
 
-def _median_ms(function, repeats: int = REPEATS):
+def _median_ms(function, repeats: int = REPEATS, cpu: bool = False):
+    clock = time.thread_time if cpu else time.perf_counter
     times, result = [], None
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = clock()
         result = function()
-        times.append((time.perf_counter() - start) * 1000)
+        times.append((clock() - start) * 1000)
     return statistics.median(times), result
 
 
