@@ -314,9 +314,14 @@ def _chain_plan(
         folds = tuple(plan.folds[:k_star]) + ("S",) * (n - k_star)
         roles = ("curve",) * k + ("tail",) * (k_star - k) + ("spare",) * (n - k_star)
         covered = plan.cells[:k]
-    pose = forward(folds, l, settings.start_point)
-    key = ("figures", l, tuple(plan.lattice.origin), covered.tobytes())
     shape = _SHAPES.of(item)
+    start = settings.start_point
+    vertices = MEMO.get(  # chains of one shape and fold count have one pose
+        shape,
+        ("vertices", l, float(start[0]), float(start[1]), folds),
+        lambda: tuple(forward(folds, l, start).contract_vertices()),
+    )
+    key = ("figures", l, tuple(plan.lattice.origin), covered.tobytes())
     figures = MEMO.get(
         shape, key, lambda: chain_fidelity(shape.curve, covered, plan.lattice, shape.region, seen)
     )
@@ -352,7 +357,7 @@ def _chain_plan(
         curve=item.curve,
         folds=folds,
         roles=roles,
-        vertices=tuple(pose.contract_vertices()),
+        vertices=vertices,
         error_mm=figures.curve_miss_mm,
         warnings=tuple(warnings),
         curve_particles=k,
