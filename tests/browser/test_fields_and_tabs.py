@@ -131,8 +131,24 @@ def _summary_line(page) -> str:
     return re.search(r"\d+ chains × \d+ particles", summary_text(page)).group(0)
 
 
+def _still(page, locator, timeout: float = 10.0) -> None:
+    """Wait until ``locator``'s box stops moving (a notification sliding in)."""
+    deadline = time.monotonic() + timeout
+    before = locator.bounding_box()
+    while time.monotonic() < deadline:
+        page.wait_for_timeout(100)
+        now = locator.bounding_box()
+        if now == before and now is not None and now["y"] >= 0:
+            return
+        before = now
+
+
 def test_a_typo_in_height_is_refused_and_the_field_keeps_its_value(app, pages):
     page = pages[0]
+    webgl = page.get_by_text("Software WebGL rendering detected")  # Chromium without a GPU
+    if webgl.count():
+        webgl.locator("xpath=../..").get_by_role("button").first.click()
+        webgl.first.wait_for(state="detached")
     field = number_field(page, "Height (mm)")
     kept = field.input_value()
     before = _summary_line(page)
@@ -148,6 +164,7 @@ def test_a_typo_in_height_is_refused_and_the_field_keeps_its_value(app, pages):
     assert field.input_value() == kept
     assert number_field(pages[1], "Height (mm)").input_value() == kept
     SHOTS.mkdir(parents=True, exist_ok=True)
+    _still(page, note.first)  # the notification has slid in: the picture for docs/app.md
     page.screenshot(path=str(SHOTS / "number-refused.png"))
     # "abc" does not blank the field either, and nothing was re-planned
     field.fill("abc")
