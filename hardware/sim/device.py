@@ -361,8 +361,8 @@ class VirtualController:
         try:
             self._check_silence()
             try:
-                handler = self._handlers[Command(frame.name)]
-            except ValueError:
+                handler = self._handlers[frame.name]  # str keys find the StrEnum's
+            except KeyError:
                 raise _Refused(ErrorCode.BAD_COMMAND, f"unknown command {frame.name}") from None
             fields = handler(list(frame.args))
             return ReplyFrame(frame.seq, ReplyKind.OK, tuple(fields))

@@ -82,6 +82,8 @@ class QueuePort:
         self.outgoing = outgoing
 
     def read(self, timeout: float) -> bytes:
+        if timeout <= 0 and not self.incoming.qsize():
+            return b""  # nothing waiting: no exception raised and caught for it
         chunks = []
         try:
             chunks.append(
