@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 from chainfold.hardware.driver.device_profile import read_device_profile, write_device_profile
-from chainfold.hardware.driver.job import JobProgress
+from chainfold.hardware.driver.job import JobProgress, JobState
 from chainfold.hardware.driver.localize import LocalizeMethod
 from chainfold.hardware.driver.progress import done_line, progress_line, timing_text
 from chainfold.hardware.driver.session import DeviceSession
@@ -106,7 +106,8 @@ class _Progress:
 
     def job(self, progress: JobProgress) -> None:
         """A fold's runs: "[3/12] run 3 of 12 done: ... — 2.1 s, about 6.3 s left (...)"."""
-        fraction = progress.fraction if progress.total_runs else None
+        going = progress.state in (JobState.RUNNING, JobState.DONE) and progress.total_runs
+        fraction = progress.fraction if going else None  # a failed run has no time left
         timing = timing_text(fraction, self.elapsed(), self.device_ms())
         _say(f"[{progress.completed_runs}/{progress.total_runs}] {progress.message} — {timing}")
 
