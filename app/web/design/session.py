@@ -54,6 +54,9 @@ class Session:
     ) -> None:
         self._lock = threading.RLock()
         self._history = History(initial)
+        #: called (no arguments, outside the lock) when a finished drag is recorded: the
+        #: history changed though the design, and so the plan, did not (Undo's label)
+        self.history_listeners: list[Callable[[], None]] = []
         self._result: PlanResult | None = None
         self._publish = publish
         self._on_error = on_error
@@ -113,6 +116,8 @@ class Session:
             current = self._history.current
             self._history.replace_current(before)
             self._history.push(current)
+        for listener in self.history_listeners:
+            listener()
 
     def undo(self) -> Design | None:
         with self._lock:

@@ -115,6 +115,7 @@ class EditPanel:
         self.brush.on_update(lambda e: self._draw_ring())
         self.radius.on_update(lambda e: self._draw_ring())
         ctx.on_design(lambda design: self.refresh_history())
+        ctx.session.history_listeners.append(self.refresh_history)  # a drag recorded
         self.handles_on.on_update(lambda e: self._redraw_handles())
         ctx.server.scene.on_click()(self._clicked)
         ctx.on_result(self._result)
