@@ -184,13 +184,6 @@ class NumberField:
                 return  # its commit shows the value then
             self._send_locked()
 
-    def commit_pending(self) -> None:
-        """Commit the text waiting to be committed now (tests; a server about to stop)."""
-        with self._lock:
-            seq = self._pending[0] if self._pending else None
-        if seq is not None:
-            self._settled(seq)
-
     # -- typing and committing ------------------------------------------------------
     async def _typed(self, event: viser.GuiEvent) -> None:
         """On viser's event loop, right as the text arrives: remember it and its sender."""
