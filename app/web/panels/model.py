@@ -131,11 +131,11 @@ class ModelPanel:
                 1.0,
                 hint="Compress the model's depth (bas-relief): 1 keeps it, 0.3 flattens it",
             )
-            self.silhouette = gui.add_number(
+            self.silhouette = add_number_field(
+                ctx,
                 "Silhouette depth (mm)",
                 0.0,
-                min=0.0,
-                step=5.0,
+                low=0.0,
                 hint="0 = off. Plan the model's outline seen from the front raised this many "
                 "mm off the wall, instead of the model: for a flat model (a cut-out, a "
                 "plate) that shows nothing face-on",
