@@ -8,7 +8,7 @@ import re
 
 import trimesh
 
-from .helpers import open_app, summary_text, upload, wait_until
+from .helpers import number_field, open_app, summary_text, upload, wait_until
 
 EDGE = 10.0  # the app's default particle edge, mm
 
@@ -40,7 +40,7 @@ def test_a_flat_cut_out_warns_and_its_silhouette_stands_out(server, page, tmp_pa
     assert offer.is_visible()
     page.screenshot(path=str(tmp_path / "flat-warning.png"))
 
-    field = page.get_by_label("Silhouette depth (mm)", exact=True)
+    field = number_field(page, "Silhouette depth (mm)")
     field.fill("40")
     field.press("Enter")
     page.get_by_text("silhouette 40 mm").first.wait_for(timeout=60_000)
@@ -67,7 +67,7 @@ def test_a_silhouette_depth_out_of_range_is_refused(server, page, tmp_path):
     open_app(page, app.url)
     upload(page, "Upload model", plate)
     page.get_by_text("Nothing of the model shows").first.wait_for(timeout=60_000)
-    field = page.get_by_label("Silhouette depth (mm)", exact=True)
+    field = number_field(page, "Silhouette depth (mm)")
     field.fill("5000")  # a chain of 160 particles of 10 mm reaches 800 mm
     field.press("Enter")
     page.get_by_text("Silhouette not changed").first.wait_for()
