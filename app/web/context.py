@@ -49,6 +49,7 @@ class AppContext:
         self._result_listeners: list[Callable[[PlanResult], None]] = []
         self._design_listeners: list[Callable] = []
         self._selection_listeners: list[Callable[[int | None], None]] = []
+        self._pick_listeners: list[Callable[[int], None]] = []
         self._analysis_listeners: list[Callable[[PlanResult], None]] = []
         self._fix_listeners: list[Callable[[PlanResult], None]] = []
         self._fixes: tuple[int, object] | None = None  # (generation, FixCheck or True)
@@ -150,6 +151,17 @@ class AppContext:
         result = self.session.result if self.session else None
         self.view.show_selection(result.plan if result else None, index)
         for listener in self._selection_listeners:
+            listener(index)
+
+    def on_pick(self, func: Callable[[int], None]) -> Callable[[int], None]:
+        """``func(index)`` when a chain is clicked in the scene (the inspector opens)."""
+        self._pick_listeners.append(func)
+        return func
+
+    def pick(self, index: int) -> None:
+        """A chain clicked in the scene: select it, and tell the panels that show it."""
+        self.select(index)
+        for listener in self._pick_listeners:
             listener(index)
 
     # -- notifications -----------------------------------------------------------

@@ -192,3 +192,9 @@ def test_clicking_a_chain_opens_the_chain_inspector(app, pages):
     index = int(re.match(r"Chain (\d+)", heading.first.inner_text()).group(1))
     assert page.get_by_label("Chain", exact=True).input_value() == str(index)
     page.screenshot(path=str(SHOTS / "inspector-opened.png"))
+    # folded by hand, a click on the chain already selected opens it again
+    page.get_by_text("Chain inspector", exact=True).click()
+    heading.first.wait_for(state="hidden")
+    page.mouse.click(box["x"] + x, box["y"] + y)
+    heading.first.wait_for()
+    assert page.get_by_label("Chain", exact=True).input_value() == str(index)

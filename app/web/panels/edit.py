@@ -170,7 +170,7 @@ class EditPanel:
         if pick is None:
             return
         if not self.brush.value:
-            self.ctx.select(pick.index)
+            self.ctx.pick(pick.index)
             return
         sign = 1.0 if self.action.value == PULL else -1.0
         try:

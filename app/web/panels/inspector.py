@@ -8,7 +8,8 @@ The folder starts folded; a chain picked in the scene opens it. viser 1.1.1 has 
 that opens a folder: its client reads ``expand_by_default`` once, when the folder is
 created, and keeps the open state in the browser (an update of the prop is ignored). So
 the panel builds its folder again, open, at the same place (its ``order``), with the same
-choice and text, whenever a chain is picked in the scene.
+choice and text, whenever a chain is clicked in the scene (AppContext.pick), the chain
+already selected included.
 """
 
 from __future__ import annotations
@@ -62,6 +63,7 @@ class InspectorPanel:
         self._build(expanded=False, options=[NONE], value=NONE, text=PICK)
         ctx.on_result(self._result)
         ctx.on_selection(self._selected)
+        ctx.on_pick(self._picked)
 
     def _build(self, expanded: bool, options, value: str, text: str) -> None:
         """(Re)create the folder with its choice and text; the old one goes."""
@@ -96,14 +98,14 @@ class InspectorPanel:
             self._show(self.ctx.selected, result)
 
     def _selected(self, index: int | None) -> None:
-        value = NONE if index is None else str(index)
         with self._lock:
-            if index is not None and self.choice.value != value:
-                # picked in the scene (the dropdown already holds what it chose): open it
-                self._build(True, self.choice.options, value, self.text.content)
-            else:
-                self.choice.value = value
+            self.choice.value = NONE if index is None else str(index)
             self._show(index, self.ctx.session.result)
+
+    def _picked(self, index: int) -> None:
+        """A chain clicked in the scene (selected already): the folder opens showing it."""
+        with self._lock:
+            self._build(True, self.choice.options, self.choice.value, self.text.content)
 
     def _show(self, index: int | None, result: PlanResult | None) -> None:
         if result is None or index is None or index >= len(result.plan.chains):
