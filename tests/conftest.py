@@ -19,6 +19,8 @@ module sharing a module- or class-scoped fixture (one server, one page used in f
 stay together on one worker, and so do the tests of a session fixture that builds
 something worth building once (``SHARED_BUILDS``): ``xdist_group`` markers, set here.
 Every worker has its own temporary folder, browser and servers on ports of their own.
+The workers take the slowest tiers first (``HEAVY_FIRST``), so that no long test starts
+last while the other worker has nothing left to do; a run in one process keeps file order.
 """
 
 from __future__ import annotations
@@ -48,6 +50,9 @@ BROWSER_FIXTURES = {"browser", "page", "server", "pages"}
 SHARED_BUILDS = ("house_ifc_path",)
 #: Fixture scopes narrower than the session whose tests must share a worker.
 SHARED_SCOPES = {"module", "class", "package"}
+#: Under xdist, tests run in this order of their tiers (the rest last), each tier in file
+#: order: the long ones (minutes of simulated localizing, simavr) are spread out first.
+HEAVY_FIRST = ("slow", "firmware", "browser", "subprocess")
 #: What a test's own source calls when it starts another program.
 SPAWNS = ("subprocess", "Popen", "virtual_chain(", "run_capped(", "device(", "sys.executable")
 
@@ -91,3 +96,26 @@ def pytest_collection_modifyitems(config, items) -> None:
             item.add_marker(pytest.mark.subprocess)
         if "MESHES" in source:
             item.add_marker(pytest.mark.slow)
+    if hasattr(config, "workerinput"):  # an xdist worker: every worker sorts alike
+        _heavy_first(items)
+
+
+def _heavy_first(items: list[pytest.Item]) -> None:
+    """Sort ``items`` in place by HEAVY_FIRST (stable); the tests of one xdist group keep
+    together, in file order, at the place of their heaviest test."""
+
+    def tier(item: pytest.Item) -> int:
+        marks = {mark.name for mark in item.iter_markers()}
+        return next((k for k, name in enumerate(HEAVY_FIRST) if name in marks), len(HEAVY_FIRST))
+
+    groups: dict[str, int] = {}
+    for item in items:
+        mark = item.get_closest_marker("xdist_group")
+        if mark is not None:
+            groups[mark.args[0]] = min(groups.get(mark.args[0], len(HEAVY_FIRST)), tier(item))
+
+    def key(item: pytest.Item) -> int:
+        mark = item.get_closest_marker("xdist_group")
+        return groups[mark.args[0]] if mark is not None else tier(item)
+
+    items.sort(key=key)

@@ -122,7 +122,7 @@ def wait_for_scene(page, timeout_ms: float = 15_000) -> None:
 
 
 def _still(shot: Callable[[], np.ndarray], page, timeout_ms: float, interval_ms: float):
-    """The first of two ``shot()`` images ``interval_ms`` apart that agree."""
+    """The later of the first two ``shot()`` images ``interval_ms`` apart that agree."""
     before = shot()
     waited = 0.0
     while waited < timeout_ms:
