@@ -28,6 +28,7 @@ that applies the number: the field only reads it. docs/app.md "Number fields".
 from __future__ import annotations
 
 import math
+import os
 import re
 import threading
 from collections.abc import Callable
@@ -50,7 +51,9 @@ __all__ = [
 
 #: How long a typed text rests before it is committed (s): longer than the pause
 #: between two keystrokes of one number, short enough to feel like Enter.
-SETTLE_S = 0.6
+#: CHAINFOLD_FIELD_SETTLE_S changes it (the browser tests raise it on a busy machine, where
+#: the pause between two scripted edits can exceed it).
+SETTLE_S = float(os.environ.get("CHAINFOLD_FIELD_SETTLE_S", "0.6"))
 #: How long a text that is the start of a number ("", "-", "2.", "1e") rests before it is
 #: refused: someone who emptied the field is still choosing the new number.
 PARTIAL_SETTLE_S = 3.0
@@ -194,7 +197,7 @@ class NumberField:
             self._seq += 1
             self._pending = (self._seq, text, event.client, event.client_id)
             seq = self._seq
-        rest = self._settle_s * (PARTIAL_SETTLE_S / SETTLE_S if is_partial(text) else 1.0)
+        rest = max(self._settle_s, PARTIAL_SETTLE_S) if is_partial(text) else self._settle_s
         timer = threading.Timer(rest, self._settled, args=(seq,))
         timer.daemon = True
         timer.start()

@@ -25,7 +25,10 @@ SHOTS = ROOT / "build" / "screenshots"
 
 @pytest.fixture(scope="module")
 def app():
-    server = Server("--chains", "8", str(MODEL))
+    # a typed number commits after 1.5 s here: scripted edits on a busy machine can be
+    # further apart than the 0.6 s a person's keystrokes are (then they are one after the
+    # other, and a commit can reach a tab between its own two steps)
+    server = Server("--chains", "8", str(MODEL), env={"CHAINFOLD_FIELD_SETTLE_S": "1.5"})
     yield server
     server.stop()
 

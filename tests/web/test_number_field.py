@@ -12,6 +12,7 @@ from types import SimpleNamespace
 import pytest
 
 from chainfold.app.web.number_field import (
+    PARTIAL_SETTLE_S,
     NumberField,
     NumberRefused,
     format_number,
@@ -217,15 +218,15 @@ def test_an_emptied_field_waits_longer_for_the_new_number(server):
         False,
     ]
     notes, commits = [], []
-    field = _field(server, notes)  # SETTLE 0.05 s: an emptied field waits 0.25 s
+    field = _field(server, notes)  # SETTLE 0.05 s; an emptied field waits PARTIAL_SETTLE_S
     field.on_update(lambda event: commits.append(event.target.value))
     _type(field, "")
-    time.sleep(0.12)
+    time.sleep(0.3)
     assert notes == [] and commits == []  # still choosing
     _type(field, "4", "42")
     _wait(lambda: commits)
     assert commits == [42.0] and notes == []
     _type(field, "")
-    _wait(lambda: notes)
+    _wait(lambda: notes, timeout=PARTIAL_SETTLE_S + 5)
     assert notes[0][1] == 'Height (mm): "" is empty; kept 42'
     assert field.value == 42.0
