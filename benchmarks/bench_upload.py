@@ -15,6 +15,12 @@ after a refusal).
 
 Printed: time to the refusal, peak and retained growth in MB, and the ratios of the
 baseline's growth to the refused upload's.
+
+``python3 dev.py bench upload parallel [N] [MB]`` (default 6 browsers, a 66 MB STL of
+1.3M faces): N browsers upload a model at once, twice, and one browser once, each on a
+fresh server (tests/limits/upload_client.py: websocket clients speaking viser's protocol,
+no Chromium needed); printed per run: the server's resident growth once it and its reader
+children are quiet, its peak, and whether the model was loaded.
 """
 
 from __future__ import annotations
@@ -98,7 +104,49 @@ def measure(browser, path: Path, env: dict) -> dict:
     return {"refused_s": refused_s, "peak": peak - rss0, "kept": rss1 - rss0, "alive": alive}
 
 
+def parallel(count: int, megabytes: float) -> None:
+    """N uploads at once against one upload (the module doc)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "limits"))
+    import numpy as np
+    import trimesh
+    from upload_client import reset_peak, rss_mb, shows, upload_many, wait_quiet
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "model.stl"
+        level = int(np.clip(round(np.log(megabytes * 1e6 / 50 / 20) / np.log(4)), 1, 9))
+        ball = trimesh.creation.icosphere(subdivisions=level)
+        ball.apply_scale(100.0)
+        ball.export(path)
+        size = path.stat().st_size / 1e6
+        print(f"{len(ball.faces):,}-face STL of {size:.0f} MB (server process and its readers)")
+        for uploads, rounds in ((1, 1), (count, 2)):
+            process, url = _serve({})
+            try:
+                _wait_quiet(process.pid)
+                rss0, _ = rss_mb(process.pid)
+                reset_peak(process.pid)
+                for number in range(rounds):
+                    start = time.monotonic()
+                    done = upload_many(url, path, uploads)
+                    wait_quiet(process.pid)
+                    took = time.monotonic() - start
+                    rss, peak = rss_mb(process.pid)
+                    loaded = shows(url, "(uploaded: model.stl)")
+                    print(
+                        f"  {uploads} upload(s) at once, round {number + 1}: {took:.1f} s, "
+                        f"kept +{rss - rss0:.0f} MB, peak +{peak - rss0:.0f} MB, "
+                        f"{sum(done)} acknowledged, model {'loaded' if loaded else 'NOT loaded'}"
+                    )
+            finally:
+                process.terminate()
+                process.wait(10)
+
+
 def main() -> None:
+    if len(sys.argv) > 1 and sys.argv[1] == "parallel":
+        count = int(sys.argv[2]) if len(sys.argv) > 2 else 6
+        parallel(count, float(sys.argv[3]) if len(sys.argv) > 3 else 66.0)
+        return
     from playwright.sync_api import sync_playwright
 
     size = int(float(sys.argv[1]) * 1e6) if len(sys.argv) > 1 else 210_000_000

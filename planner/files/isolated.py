@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
 import multiprocessing
 import os
 import pickle
@@ -43,7 +44,7 @@ import numpy as np
 from chainfold.planner import limits
 from chainfold.planner.errors import InputError
 
-__all__ = ["load_mesh_isolated", "run_isolated"]
+__all__ = ["load_mesh_isolated", "release_freed_memory", "run_isolated"]
 
 #: How often the parent looks at the child while it waits (s).
 POLL_S = 0.05
@@ -98,6 +99,31 @@ def run_isolated(
             child.join()
         with contextlib.suppress(OSError):
             os.unlink(result)
+        release_freed_memory()
+
+
+def release_freed_memory() -> None:
+    """Hand the memory this process has freed back to the system (glibc's malloc_trim).
+
+    A file read frees what it was given and what it unpickled into, and an upload the parts
+    it arrived in; glibc keeps such memory in its arenas (a threaded server has one per
+    thread), so after six 66 MB uploads in parallel the app's server stayed 266 MB larger
+    than what it still used. Called after every read; a few ms; nothing where there is no
+    glibc."""
+    trim = _malloc_trim()
+    if trim is not None:
+        trim(0)
+
+
+@functools.cache
+def _malloc_trim():
+    """glibc's malloc_trim, or None (another C library)."""
+    import ctypes
+
+    try:
+        return ctypes.CDLL(None).malloc_trim  # this process's own symbols: its C library
+    except (OSError, AttributeError):
+        return None
 
 
 def load_mesh_isolated(
