@@ -3,7 +3,7 @@
 
     python3 dev.py app          install, then start the web app on a bundled example
     python3 dev.py test         install (Chromium, AVR toolchain, simavr, OWFS too when root),
-                                lint, run every test, on every core (pytest-xdist)
+                                lint, run every test in parallel (pytest-xdist)
     python3 dev.py test --quick install, lint, run the quick tier (no browser, simavr, OWFS
                                 or subprocess; fewer hypothesis examples): under a minute
     python3 dev.py test -n 0    the same, in one process (pytest's own options pass through)
@@ -89,11 +89,16 @@ def cmd_app(extra: list[str]) -> int:
 QUICK = "not browser and not firmware and not owfs and not subprocess and not slow"
 
 
-def workers(extra: list[str]) -> list[str]:
-    """pytest-xdist's worker count: one per core, unless the options name one (``-n 0``:
-    one process, as before xdist)."""
+def workers(extra: list[str], quick: bool = False) -> list[str]:
+    """pytest-xdist's worker count, unless the options name one (``-n 0``: one process).
+
+    The full suite: one more worker than cores, as much of it waits on real time
+    (browsers, the simulated chain, simavr) and a spare worker keeps the cores busy (2
+    cores: 3 workers ran it in 517 s, 2 in 772 s, with the same summed test time). The
+    quick tier computes in-process: one worker per core."""
     chosen = any(e.startswith(("-n", "--numprocesses")) for e in extra)
-    return [] if chosen else ["-n", "auto"]
+    cores = os.cpu_count() or 1
+    return [] if chosen else ["-n", str(cores if quick else cores + 1)]
 
 
 def cmd_test(extra: list[str]) -> int:
@@ -107,7 +112,7 @@ def cmd_test(extra: list[str]) -> int:
     run(BIN / "ruff", "check", ".")
     run(BIN / "ruff", "format", "--check", ".")
     tier = ["-m", QUICK, "-q"] if quick else []
-    return run(PY, "-m", "pytest", *workers(extra), *tier, *extra, check=False)
+    return run(PY, "-m", "pytest", *workers(extra, quick), *tier, *extra, check=False)
 
 
 def cmd_bench(extra: list[str]) -> int:

@@ -13,14 +13,15 @@ out what is slow to start (README.md "More"):
 Markers are derived from the test's path, its fixtures and its own source, so a new test
 is placed in its tier without a list to keep.
 
-In parallel (pytest-xdist, ``python3 dev.py test`` uses every core; ``--dist loadgroup``
-in pyproject.toml) each test goes to whichever worker is free, except that the tests of a
-module sharing a module- or class-scoped fixture (one server, one page used in file order)
-stay together on one worker, and so do the tests of a session fixture that builds
-something worth building once (``SHARED_BUILDS``): ``xdist_group`` markers, set here.
+In parallel (pytest-xdist: ``python3 dev.py test`` starts one worker more than cores;
+``--dist loadgroup`` in pyproject.toml) each test goes to whichever worker is free, except
+that the tests of a module sharing a module- or class-scoped fixture (one server, one page
+used in file order) stay together on one worker, and so do the tests of a session fixture
+that builds something worth building once (``SHARED_BUILDS``): ``xdist_group`` markers,
+set here.
 Every worker has its own temporary folder, browser and servers on ports of their own.
 The workers take the slowest tiers first (``HEAVY_FIRST``), so that no long test starts
-last while the other worker has nothing left to do; a run in one process keeps file order.
+last while the others have nothing left to do; a run in one process keeps file order.
 """
 
 from __future__ import annotations
