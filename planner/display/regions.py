@@ -16,7 +16,7 @@ Three steps, each a plain function over shapely geometry in (u, v) mm:
 from __future__ import annotations
 
 import enum
-import functools
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -386,19 +386,32 @@ def chain_curve(
     chain beside the model) gives the same region at every x: it is made once per
     display geometry and fill, and its curve copied."""
     if len(segments) == 0:
-        key = (settings.edge_length, settings.height, settings.bracket_standoff)
-        curve, region = _empty_section(*key, FillMode.parse(fill))
+        curve, region = _empty_section(settings, FillMode.parse(fill))
         return curve.copy(), (), region
     shapes = assemble_section(segments, gap)
     region, warnings = chain_region(shapes, settings, fill, chain_index)
     return boundary_curve(region, settings), warnings, region
 
 
-@functools.lru_cache(maxsize=64)
-def _empty_section(edge_length: float, height: float, standoff: float, fill: FillMode):
-    """(curve, region) of a chain whose section is empty: the wall band alone."""
-    settings = DisplaySettings(edge_length=edge_length, height=height, standoff=standoff)
-    region, _ = chain_region(SectionShapes(Polygon(), ()), settings, fill)
-    curve = boundary_curve(region, settings)
-    curve.flags.writeable = False
-    return curve, region
+def _empty_section(settings: DisplaySettings, fill: FillMode):
+    """(curve, region) of a chain whose section is empty: the wall band alone, which
+    depends on l, H and s only (the cache's key); made with the caller's own settings, so
+    no other display is built (a limit of docs/limits.md set below the defaults holds)."""
+    key = (settings.edge_length, settings.height, settings.bracket_standoff, fill)
+    hit = _EMPTY_SECTIONS.get(key)
+    if hit is None:
+        region, _ = chain_region(SectionShapes(Polygon(), ()), settings, fill)
+        curve = boundary_curve(region, settings)
+        curve.flags.writeable = False
+        hit = (curve, region)
+        with _EMPTY_SECTIONS_LOCK:  # the app's re-planner and fix check plan at once
+            _EMPTY_SECTIONS[key] = hit
+            while len(_EMPTY_SECTIONS) > _EMPTY_SECTIONS_KEPT:
+                _EMPTY_SECTIONS.pop(next(iter(_EMPTY_SECTIONS)))
+    return hit
+
+
+#: The wall bands of empty sections made so far, oldest first (a dict keeps its order).
+_EMPTY_SECTIONS: dict = {}
+_EMPTY_SECTIONS_KEPT = 64
+_EMPTY_SECTIONS_LOCK = threading.Lock()
