@@ -173,7 +173,7 @@ class ModelPanel:
                 "Colour chains by",
                 options=("miss", "fold"),
                 initial_value=ctx.view.options.color_by,
-                hint="miss: amber beyond l, red beyond 2 l, purple overflow; fold: L / R",
+                hint="miss: yellow beyond l, red beyond 2 l, charcoal overflow; fold: L / R",
             )
         self.ifc = IfcChecklist(gui, self.folder, self._ifc_changed)
         self.other_way.on_click(self._other_way)
