@@ -77,3 +77,18 @@ def test_without_a_model_chains_hang_straight():
     result = MeshPipeline().compute(Design(None, Placement(), settings=SETTINGS))
     u0 = SETTINGS.start_point[0]
     assert all(np.allclose(c.curve, [[u0, 0.0], [u0, -150.0]]) for c in result.plan.chains)
+
+
+def test_the_caches_keep_the_last_two_models_only():
+    """An old upload's placed mesh is not held by the caches once two newer models planned."""
+    import weakref
+
+    models = [read_example(example_names()[0]) for _ in range(3)]
+    pipeline = MeshPipeline()
+    for m in models:
+        pipeline.compute(Design(m, Placement(), settings=SETTINGS))
+    first = weakref.ref(models[0])
+    held = {key[0] for cache in (pipeline._placed, pipeline._curves) for key in cache}
+    assert held == set(models[1:])
+    models.pop(0)
+    assert first() is None

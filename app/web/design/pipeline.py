@@ -4,8 +4,10 @@ The placed model is cached per (model, placement, adjustment, geometric settings
 the chain curves per (the same, fill), so a brush stroke or a change of particles per
 chain neither places nor sections the mesh again. The fit to the particle budget
 (docs/frames.md "Fit") places by the plans, so with it N and the fill join the
-placed model's key, and its curves come with the placed model. Each stage is timed for the summary
-and the app benchmark. The fold-time analysis runs separately, after the plan is shown.
+placed model's key, and its curves come with the placed model. The caches keep the
+entries of the last two models only, so an old upload's mesh is not held here. Each stage
+is timed for the summary and the app benchmark. The fold-time analysis runs separately,
+after the plan is shown.
 """
 
 from __future__ import annotations
@@ -157,4 +159,22 @@ class MeshPipeline:
             cache.move_to_end(key)
             while len(cache) > self._cache_size:
                 cache.popitem(last=False)
+            _forget_models_but_newest(cache, MODELS_KEPT)
         return value
+
+
+#: The models whose placements and curves the caches keep: the one planned last and the
+#: one before (Undo across a model load finds it placed); an older model's entries go,
+#: so its mesh is freed once the undo history lets go of it too.
+MODELS_KEPT = 2
+
+
+def _forget_models_but_newest(cache: OrderedDict, kept: int) -> None:
+    """Drop the entries (oldest first in ``cache``) of all but the ``kept`` models used
+    last; an entry's key starts with its design's model."""
+    newest: list = []
+    for key in reversed(cache):
+        if key[0] not in newest:
+            newest.append(key[0])
+    for key in [k for k in cache if k[0] not in newest[:kept]]:
+        del cache[key]

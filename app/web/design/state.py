@@ -1,5 +1,11 @@
 """Undo/redo history over design snapshots (planner.display.design.Design).
 
+Snapshots share what did not change, so a step costs little, except a model: each loaded
+model holds its mesh and its file's bytes (hundreds of MB for a big upload). The history
+therefore reaches back through at most ``models`` models (the current one included); a
+step further back, into an older model, is forgotten, and that model's memory is
+returned once nothing else holds it (docs/app.md, the Edit panel).
+
 No viser, no threads here.
 """
 
@@ -13,11 +19,12 @@ __all__ = ["History"]
 class History:
     """Undo/redo over snapshots; pushing after an undo drops the redo branch."""
 
-    def __init__(self, initial: Design, limit: int = 500) -> None:
+    def __init__(self, initial: Design, limit: int = 500, models: int = 3) -> None:
         self._past: list[Design] = []
         self._current = initial
         self._future: list[Design] = []
         self._limit = limit
+        self._models = models
 
     @property
     def current(self) -> Design:
@@ -49,7 +56,20 @@ class History:
         del self._past[: -self._limit]
         self._current = design
         self._future.clear()
+        self._forget_old_models()
         return True
+
+    def _forget_old_models(self) -> None:
+        """Drop the steps back into models older than the newest ``models`` ones."""
+        kept = set() if self._current.model is None else {self._current.model}
+        for i in range(len(self._past) - 1, -1, -1):
+            model = self._past[i].model
+            if model is None or model in kept:
+                continue
+            if len(kept) >= self._models:
+                del self._past[: i + 1]
+                return
+            kept.add(model)
 
     def replace_current(self, design: Design) -> None:
         """Change the current snapshot without a history entry (live drags before release)."""
