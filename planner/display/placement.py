@@ -146,9 +146,9 @@ def orientation(mesh, placement: Placement) -> Orientation:
     return _orientation(mesh, placement)
 
 
-#: The automatic orientations of the last loaded models (planner.display.chain_memo); it
-#: keeps those models alive, so it is as small as the app's pipeline cache of placements.
-_TURNS = ChainMemo(size=8)
+#: The automatic orientations of the last loaded models (planner.display.chain_memo), each
+#: held weakly: a model nothing else holds is freed.
+_TURNS = ChainMemo(size=8, weak=True)
 
 
 def _is_loaded(mesh) -> bool:

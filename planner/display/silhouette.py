@@ -133,4 +133,4 @@ def _turned_outline(loaded, frame: PlacementFrame):
 
 
 #: The outlines of the last loaded models per turn (as the automatic orientation's memo).
-_OUTLINES = ChainMemo(size=8)
+_OUTLINES = ChainMemo(size=8, weak=True)

@@ -87,8 +87,8 @@ def test_the_caches_keep_the_last_two_models_only():
     pipeline = MeshPipeline()
     for m in models:
         pipeline.compute(Design(m, Placement(), settings=SETTINGS))
-    first = weakref.ref(models[0])
+    first, mesh = weakref.ref(models[0]), weakref.ref(models[0].loaded)
     held = {key[0] for cache in (pipeline._placed, pipeline._curves) for key in cache}
     assert held == set(models[1:])
     models.pop(0)
-    assert first() is None
+    assert first() is None and mesh() is None  # nor by the planner's memos
