@@ -178,6 +178,7 @@ class WebApp:
             analysis = self.pipeline.analyse(result.plan)
         except ChainfoldError as error:
             self.ctx.notify(None, "Could not analyse the fold", str(error), Tone.ERROR)
+            self.fix_checker.worker.request(result)  # the plan's own warnings still checked
             return
         if self.session.replanner.pending:
             return
@@ -187,6 +188,7 @@ class WebApp:
 
     def _failed(self, error: Exception) -> None:
         self.ctx.notify(None, "Could not plan this design", str(error), Tone.ERROR)
+        self.fix_checker.recheck_shown()
 
     def _busy(self, busy: bool) -> None:
         self.summary.busy(busy)

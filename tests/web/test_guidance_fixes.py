@@ -20,6 +20,7 @@ from chainfold.planner.display.design import Design
 from chainfold.planner.display.fix_check import Candidate, Figures, FixCheck, KindCheck, Trial
 from chainfold.planner.display.stages import plan_design
 from chainfold.planner.display.summary import summarize
+from chainfold.planner.errors import InputError
 from chainfold.planner.files.models import read_example
 from chainfold.planner.notices import Notice
 from chainfold.planner.plan_model import DisplaySettings
@@ -202,3 +203,27 @@ def test_a_dry_run_in_flight_stops_at_its_next_stage(app):
     stand_in._stale = stale
     _, stopped = app.fix_checker._check.__func__(stand_in, app.session.result)
     assert stopped.cancelled and len(calls) == 3
+
+
+def test_a_newer_design_that_fails_to_plan_leaves_the_shown_plan_checked(app, monkeypatch):
+    """The failed design stopped the shown plan's check; the plan stays on screen, so its
+    fixes are checked again rather than read "being checked" for ever."""
+    _checked(app)
+    shown = app.session.result
+    real = app.pipeline.compute
+
+    def compute(design, progress=None):
+        if design.settings.particles_per_chain == 33:
+            raise InputError("no plan with 33 particles")
+        return real(design, progress)
+
+    monkeypatch.setattr(app.pipeline, "compute", compute)
+    app.ctx.checking_fixes(shown)  # its check as if just started, then stopped by the change
+    app.session.change(lambda d: d.with_settings(d.settings.with_(particles_per_chain=33)))
+    check = _checked(app, timeout=30)
+    assert app.session.result.generation == shown.generation  # still the plan shown
+    assert not check.cancelled and check.of("overflow") is not None
+    monkeypatch.undo()
+    app.session.undo()
+    app.ctx.design_replaced()
+    assert app.wait_idle(60)

@@ -58,6 +58,7 @@ class Replanner(Generic[Job, Result]):
         self._published = 0
         self._running = False
         self._stopped = False
+        self._failed_generation = 0
         self._idle = threading.Event()
         self._idle.set()
         self.stats = ReplanStats()
@@ -86,6 +87,12 @@ class Replanner(Generic[Job, Result]):
         """True when a newer request waits to be computed."""
         with self._lock:
             return self._pending is not None
+
+    @property
+    def failed_generation(self) -> int:
+        """The newest request whose compute failed (0: none)."""
+        with self._lock:
+            return self._failed_generation
 
     @property
     def published_generation(self) -> int:
@@ -133,6 +140,7 @@ class Replanner(Generic[Job, Result]):
             self.stats.failed += 1
             with self._lock:
                 newest = generation == self._generation
+                self._failed_generation = max(self._failed_generation, generation)
             if newest:
                 self._on_error(error, generation)
             return

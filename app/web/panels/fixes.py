@@ -68,12 +68,21 @@ class FixChecker:
         or the shown plan is no longer this one."""
         session = self.ctx.session
         shown = session.result
+        newest = session.replanner.latest_generation
+        newer_asked = newest != result.generation and newest != session.replanner.failed_generation
         return (
             self.worker.pending
-            or session.replanner.latest_generation != result.generation
+            or newer_asked  # (a newer design that failed to plan leaves this plan shown)
             or shown is None
             or shown.generation != result.generation
         )
+
+    def recheck_shown(self) -> None:
+        """Check the fixes of the plan on screen again if its check never finished (a newer
+        design stopped it and then failed to plan, so this plan stays shown)."""
+        shown = self.ctx.session.result
+        if shown is not None and self.ctx.fixes_of(shown) is True:
+            self.worker.request(shown)
 
     def _check(self, result: PlanResult) -> tuple[PlanResult, FixCheck]:
         def progress(fraction: float, stage: str) -> None:
@@ -93,6 +102,9 @@ class FixChecker:
             )
         except _Stale:
             check = FixCheck(result.design, (), 0, 0.0, cancelled=True)
+        except Exception as error:  # the plan stays shown: its fixes read as unchecked
+            self._failed(error, 0)
+            check = FixCheck(result.design, (), 0, 0.0)
         return result, check
 
     def _publish(self, done: tuple[PlanResult, FixCheck], generation: int) -> None:
