@@ -54,7 +54,7 @@ __all__ = [
 #: CHAINFOLD_FIELD_SETTLE_S changes it (the browser tests raise it on a busy machine, where
 #: the pause between two scripted edits can exceed it).
 SETTLE_S = float(os.environ.get("CHAINFOLD_FIELD_SETTLE_S", "0.6"))
-#: How long a text that is the start of a number ("", "-", "2.", "1e") rests before it is
+#: How long a text that is the start of a number ("", "-", ".", "1e") rests before it is
 #: refused: someone who emptied the field is still choosing the new number.
 PARTIAL_SETTLE_S = 3.0
 
@@ -222,8 +222,18 @@ class NumberField:
                 with self._lock:
                     self._value = number
                 event = viser.GuiEvent(client=client, client_id=client_id, target=self)
-                for func in self._callbacks:
-                    func(event)
+                try:
+                    for func in self._callbacks:
+                        func(event)
+                except Exception as error:  # on a timer thread: said, never a traceback
+                    with self._lock:
+                        self._value = kept
+                    self._notify(
+                        client,
+                        f"{self.label}: {format_number(number)} was not applied; kept "
+                        f"{format_number(kept)}",
+                        str(error) or type(error).__name__,
+                    )
             with self._lock:
                 if self._pending is None:
                     self._send_locked()

@@ -16,7 +16,7 @@ recursion) and returns:
   and its size bounds: a triangulated face set its triangles, a polygonal one twice its
   points, a B-rep twice its faces);
 - ``sweep_edges``: the edges of the paths swept solids follow (OpenCascade builds one pipe
-  per edge, about 5 ms each on a 2-core machine, whatever the triangles);
+  per edge, 6-10 ms each on a 2-core machine, whatever the triangles);
 - ``boolean_triangles``: the operand triangles of every boolean operation (a boolean result
   and an element's openings), the work of the boolean kernel; a chain of k cuts re-cuts
   the accumulated solid every step, so it grows with k squared.

@@ -287,10 +287,12 @@ def test_keyboard_undo_redo_labels_and_tooltips(server, page):
 
 
 def test_a_long_re_plan_shows_its_stage_and_an_eta(server, page, tmp_path):
-    # 500 x 600 particles, over the display limit unless raised: a re-plan of several
-    # seconds even on a fast machine (500 x 160 took 1.3 s, about when the line shows)
+    # 500 x 600 particles, over the display limit unless raised, at a 1 mm pitch so that
+    # every chain crosses the model (chains of one shape are planned once): a re-plan of
+    # several seconds even on a fast machine (3.2 s in-process on the development machine)
     app = server(env={"CHAINFOLD_MAX_DISPLAY_PARTICLES": "300000"})
     open_app(page, app.url, "24 chains")
+    set_number(page, "Pitch (mm)", "1")
     set_number(page, "Particles per chain", "600")
     page.get_by_text("24 chains × 600 particles").first.wait_for(timeout=60_000)
     set_number(page, "Chains", "500")  # the field allows 512: asked first, then seconds

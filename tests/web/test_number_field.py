@@ -230,3 +230,21 @@ def test_an_emptied_field_waits_longer_for_the_new_number(server):
     _wait(lambda: notes, timeout=PARTIAL_SETTLE_S + 5)
     assert notes[0][1] == 'Height (mm): "" is empty; kept 42'
     assert field.value == 42.0
+
+
+def test_a_change_its_panel_could_not_apply_is_said_and_the_value_kept(server):
+    """The callbacks run on a timer thread: an error there is a notification, and the field
+    shows its last good value again, never a traceback with the typed text left."""
+    notes = []
+    field = _field(server, notes)
+
+    def fails(event):
+        raise RuntimeError("the planner is gone")
+
+    field.on_update(fails)
+    client = _Client()
+    _type(field, "250", client=client)
+    _wait(lambda: notes)
+    assert notes == [(client, "Height (mm): 250 was not applied; kept 300")]
+    assert field.value == 300.0
+    _wait(lambda: field.handle.value == "300")

@@ -280,7 +280,12 @@ static err_t cmd_ow_access(uint8_t argc, char **argv, reply_t *reply)
         e = bus_reset(bus, &presence, reply);
         for (int8_t j = 0; e == E_OK && j < n; j++) e = ow_write_byte(bus, data[j]);
         for (uint8_t j = 0; e == E_OK && j < count; j++) e = ow_read_byte(bus, &read[j]);
-        if (e != E_OK) return master_error(e, bus, reply);
+        if (e != E_OK) {
+            /* the error alone: neither the earlier accesses' answers nor bus_reset's own
+             * detail, which master_error gives once */
+            reply->length = 0;
+            return master_error(e, bus, reply);
+        }
         char text[2 + 2 * MAX_ACCESS_READ + 1];
         text[0] = presence ? '1' : '0';
         text[1] = ':';
