@@ -1,5 +1,6 @@
 """Big and broken plan files: counted before they are checked, checked in linear time, and
-never acted on when ``chainfold validate`` would refuse them (docs/limits.md)."""
+never acted on when ``chainfold validate`` would refuse them (docs/limits.md). The times are
+this process's CPU time: the suite runs tests side by side on every core."""
 
 from __future__ import annotations
 
@@ -94,10 +95,10 @@ def test_a_valid_plan_has_no_schema_problem(plan_data):
 def test_a_plan_of_200k_chains_is_refused_by_counting(plan_data):
     chain = {k: v for k, v in plan_data["chains"][0].items() if k != "particles"}
     data = dict(plan_data, chains=[dict(chain, particles=[])] * 200_000)
-    start = time.perf_counter()
+    start = time.process_time()
     with pytest.raises(limits.LimitError, match="lists 200,000 chains.*chains per display"):
         plan_problems(data)
-    assert time.perf_counter() - start < 0.1
+    assert time.process_time() - start < 0.1
 
 
 @pytest.mark.parametrize(
@@ -113,10 +114,10 @@ def test_a_plan_of_200k_chains_is_refused_by_counting(plan_data):
 )
 def test_huge_arrays_are_refused_before_the_schema_sees_them(plan_data, where, build, limit):
     data = dict(plan_data, chains=[build(plan_data["chains"][0]), *plan_data["chains"][1:]])
-    start = time.perf_counter()
+    start = time.process_time()
     with pytest.raises(limits.LimitError, match=limit):
         size_problems(data)
-    assert time.perf_counter() - start < 0.5
+    assert time.process_time() - start < 0.5
 
 
 def test_a_million_schedule_runs_are_refused(plan_data):
@@ -133,9 +134,9 @@ def test_checking_a_64_x_160_plan_takes_well_under_half_a_second():
         )
     )
     schema_problems(data)  # the schema compiled once, as in any run
-    start = time.perf_counter()
+    start = time.process_time()
     assert plan_problems(data) == []
-    assert time.perf_counter() - start < 0.4
+    assert time.process_time() - start < 0.4
 
 
 @pytest.mark.parametrize(

@@ -153,9 +153,9 @@ def test_the_depth_check_is_linear_on_escaped_quotes():
     from chainfold.planner.files.plumbing import json_depth
 
     for text in ('\\"' * 100_000, '["' + '\\"' * 100_000 + '"]', '"' + "\\\\" * 100_000):
-        start = time.perf_counter()
+        start = time.process_time()
         json_depth(text)
-        assert time.perf_counter() - start < 0.5
+        assert time.process_time() - start < 0.5
 
 
 def test_depth_counts_only_brackets_outside_strings():
