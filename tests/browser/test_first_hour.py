@@ -312,7 +312,7 @@ def test_a_long_re_plan_shows_its_stage_and_an_eta(server, page, tmp_path):
     assert "500 chains × 600 particles" in summary_text(page)
     # The share or the time moves, unless the line only came up near the end (a fast
     # machine: the re-plan took not much longer than the line's delay).
-    late = re.search(r", (9\d) % — ", first) is not None
+    late = re.search(r", (9\d|100) % — ", first) is not None
     assert len(seen) >= 2 or late, seen
     replanning = page.get_by_text(re.compile(r"^Re-planning: "))
     wait_until(lambda: replanning.count() == 0, "the re-planning line gone", page=page)

@@ -10,6 +10,7 @@ reader children included, idle for two seconds)."""
 from __future__ import annotations
 
 import asyncio
+import concurrent.futures
 import os
 import time
 import uuid
@@ -130,7 +131,7 @@ def upload_many(url: str, path, count: int, button: str = "Upload model") -> lis
     async def every() -> list[bool]:
         return list(await asyncio.gather(*(upload(url, path, button) for _ in range(count))))
 
-    return asyncio.run(every())
+    return _run(every())
 
 
 def shows(url: str, text: str, seconds: float = 20.0) -> bool:
@@ -148,7 +149,7 @@ def shows(url: str, text: str, seconds: float = 20.0) -> bool:
                     return True
         return False
 
-    return asyncio.run(look())
+    return _run(look())
 
 
 def rss_mb(pid: int) -> tuple[float, float]:
@@ -198,3 +199,11 @@ def wait_quiet(pid: int, timeout_s: float = 600.0) -> None:
         before = _family_cpu_s(pid)
         time.sleep(1.0)
         quiet = quiet + 1 if _family_cpu_s(pid) - before < 0.05 else 0
+
+
+def _run(coroutine):
+    """Run ``coroutine`` to its end on an event loop of its own thread: a browser test
+    before it in the same worker (Playwright's sync API) may leave this thread's loop
+    marked running, where ``asyncio.run`` refuses to start."""
+    with concurrent.futures.ThreadPoolExecutor(1) as pool:
+        return pool.submit(asyncio.run, coroutine).result()
