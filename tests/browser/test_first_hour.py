@@ -1,4 +1,4 @@
-"""A first-time user's hour in a real browser (issue 14): progress on long device steps, the
+"""A first-time user's hour in a real browser: progress on long device steps, the
 emergency stop always in sight, a readable 3D view, guidance and the stale-state fixes.
 
 Screenshots go to the test's tmp_path; the best are kept in docs/images by hand.

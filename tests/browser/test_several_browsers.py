@@ -1,5 +1,5 @@
 """Several browsers on one server: every client's fields show the state the plan was made
-from, and a new client sees no stale upload notification (issue 13, part 4)."""
+from, and a new client sees no stale upload notification (docs/app.md "Several browsers")."""
 
 from __future__ import annotations
 

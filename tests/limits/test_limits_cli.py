@@ -1,4 +1,4 @@
-"""Every unbounded case of issue 13 through the real command line, memory- and time-capped.
+"""Every unbounded case of docs/limits.md through the real command line, memory- and time-capped.
 
 Each ran out of memory, crashed with a traceback or ran for minutes before; each now ends
 in exit status 2 and one line naming the limit, well inside the cap.

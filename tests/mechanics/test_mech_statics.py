@@ -293,7 +293,7 @@ def test_heavier_particles_need_proportionally_more_force():
 
 @pytest.mark.parametrize("plumb", [True, False])
 def test_an_l_and_an_r_folding_together_match_the_potential_energy(plumb):
-    # issue 11 item 6: one run folds 'L' and 'R' particles of one chain at one angle
+    # one run folds 'L' and 'R' particles of one chain at one angle
     folds, folders = "SLRLS", [1, 2]
     weight = np.full(len(folds), 0.05)
     folded = np.array([False, False, False, True, False])

@@ -1,4 +1,4 @@
-"""Properties every plan has (issue 2, section 5), checked with hypothesis on random curves."""
+"""Properties every plan has (docs/planning.md), checked with hypothesis on random curves."""
 
 from __future__ import annotations
 
