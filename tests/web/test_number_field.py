@@ -155,6 +155,9 @@ def test_a_count_field_refuses_fractions_and_values_out_of_its_bounds(server):
     for count, text in enumerate(("2.5", "0", "600"), start=1):
         _type(field, text)
         _wait(lambda count=count: len(notes) == count)
+        # the refusal is said, then the last good value shown: typing before that would
+        # race the server's own setting of the text this stand-in for viser reads
+        _wait(lambda: field.handle.value == "16")
     assert notes == [
         'Chains: "2.5" is not a whole number; kept 16',
         'Chains: "0" is below 1; kept 16',
