@@ -23,6 +23,7 @@ from chainfold.hardware.driver.localize import (
     run_lockstep,
 )
 from chainfold.hardware.driver.onewire import search
+from chainfold.hardware.driver.probe_heat import ProbePacer
 from chainfold.hardware.driver.rig import ChainKnowledge, Rig
 from chainfold.hardware.driver.switches import fold_latches
 from chainfold.hardware.driver.timing import motor_duty, motor_ms_per_particle
@@ -84,13 +85,16 @@ class LocalizeReport:
     time_ms: float  # device clock
 
 
-def _probe(rig: Rig, tests: dict[int, Probe], power: bool = True) -> dict[int, float]:
+def _probe(
+    rig: Rig, tests: dict[int, Probe], power: bool = True, pacer: ProbePacer | None = None
+) -> dict[int, float]:
     """One power phase probing every bus in ``tests``; each bus's current in mA.
 
     Every rung of a bus in ``tests`` gets its probe's latches, ``Latch(upper=rom in
     probe.upper, lower=rom in probe.lower)`` (True = node HIGH = PIO latch 0): only the
     rungs whose latches differ from what the switches hold are written, after one
     re-synchronising reset. ``power=False`` writes the latches and stops there.
+    ``pacer`` (probe_heat): the phase waits, unpowered, until its straps may heat again.
     """
     for bus, probe in tests.items():
         order = rig.chains[bus].index
@@ -109,6 +113,17 @@ def _probe(rig: Rig, tests: dict[int, Probe], power: bool = True) -> dict[int, f
     # not heat through the round trips): a phase shorter than the window was never cut
     # by the device's power-on limit, so its reading is good.
     before_ms = rig.controller.time_ms()
+    high = [
+        (bus, rom, side)
+        for bus, probe in tests.items()
+        for side, roms in (("upper", probe.upper), ("lower", probe.lower))
+        for rom in roms
+    ]
+    if pacer is not None:
+        cool = pacer.wait_ms(before_ms, pacer.last_on_ms or window, high)
+        if cool > 0:
+            rig.controller.wait(cool)
+            before_ms = rig.controller.time_ms()
     while True:
         rig.controller.bus_power(polarity, window)
         try:
@@ -119,6 +134,8 @@ def _probe(rig: Rig, tests: dict[int, Probe], power: bool = True) -> dict[int, f
             currents = None  # the limit struck while the device sampled
         rig.controller.bus_data()
         after_ms = rig.controller.time_ms()
+        if pacer is not None:  # the clock's own round trip is outside the power
+            pacer.record(before_ms + pacer.clock_ms(rig.controller), after_ms, high)
         if currents is not None and after_ms - before_ms <= window:
             break
         before_ms = after_ms
@@ -158,13 +175,14 @@ def localize(
     expected = len(batches) * expected_probes(method, rungs, group_size)
     start_ms, start_writes = rig.controller.time_ms(), rig.bank.writes
     count = 0
+    pacer = ProbePacer(rig.profile)  # no strap past a quarter of its unlock heat
 
     def probe(tests: dict[int, Probe]) -> dict[int, float]:
         nonlocal count
         count += 1
         if progress is not None and on_step is None and count % 25 == 0:
             progress(f"localizing: {count} probes so far")
-        currents = _probe(rig, tests)
+        currents = _probe(rig, tests, pacer=pacer)
         if on_step is not None:
             on_step(count, expected)
         return currents

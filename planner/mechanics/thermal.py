@@ -18,11 +18,14 @@ floats; times in ms, currents in mA, energy in mJ.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from chainfold.planner.mechanics.profile import HardwareProfile
 
 __all__ = [
+    "cooling_wait_ms",
     "heat_after",
     "heat_figures",
     "heat_rate_per_ms",
@@ -69,6 +72,32 @@ def heat_after(h, current_ma, dt_ms, profile: HardwareProfile):
     h_inf = steady_heat(profile, current_ma)
     decay = np.exp(-np.asarray(dt_ms, dtype=float) / profile.strap_tau_ms)
     return h_inf + (np.asarray(h, dtype=float) - h_inf) * decay
+
+
+def cooling_wait_ms(h, current_ma, on_ms, limit, profile: HardwareProfile) -> float:
+    """How long (ms) a strap at heat ``h`` must cool, unpowered, so that ``on_ms`` more on
+    ``current_ma`` leave it at most at ``limit``; 0 when it may go on at once, inf when one
+    phase alone passes the limit. From heat_after: h e^(-(g + t)/tau) + h_inf (1 -
+    e^(-t/tau)) <= limit.
+
+    >>> p = HardwareProfile()
+    >>> cooling_wait_ms(0.0, 280.0, 10.0, 0.25, p)  # a cold strap: no wait
+    0.0
+    >>> round(cooling_wait_ms(0.24, 280.0, 10.0, 0.25, p))  # warm: cool first
+    72
+    >>> cooling_wait_ms(0.0, 280.0, 200.0, 0.25, p)  # too long a phase for the limit
+    inf
+    """
+    tau = profile.strap_tau_ms
+    decay = math.exp(-float(on_ms) / tau)
+    rise = float(steady_heat(profile, current_ma)) * (1.0 - decay)
+    if rise > limit:
+        return math.inf
+    if h <= 0.0 or h * decay + rise <= limit:
+        return 0.0
+    if rise == limit:
+        return math.inf
+    return tau * math.log(h * decay / (limit - rise))
 
 
 def _time_to(profile: HardwareProfile, current_ma, target: float, h_from=0.0):
