@@ -182,7 +182,21 @@ def set_number(page, label: str, value: str) -> None:
     field.press("Enter")
 
 
-def choose(page, label: str, option: str) -> None:
-    """Pick ``option`` in the viser dropdown ``label`` (a Mantine select)."""
-    page.get_by_label(label, exact=True).click()
-    page.get_by_role("option", name=option, exact=True).click()
+def choose(page, label: str, option: str, tries: int = 3) -> None:
+    """Pick ``option`` in the viser dropdown ``label`` (a Mantine select).
+
+    A panel re-rendered while the list is open (a background fix check finishing) can move
+    the list away from under the click; the pick is then made again, as a user would."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
+    for attempt in range(tries):
+        page.get_by_label(label, exact=True).click()
+        try:
+            page.get_by_role("option", name=option, exact=True).click(
+                timeout=10_000 if attempt < tries - 1 else 30_000
+            )
+            return
+        except PlaywrightTimeout:
+            if attempt == tries - 1:
+                raise
+            page.keyboard.press("Escape")
