@@ -92,12 +92,13 @@ QUICK = "not browser and not firmware and not owfs and not subprocess and not sl
 def workers(extra: list[str], quick: bool = False) -> list[str]:
     """pytest-xdist's worker count, unless the options name one (``-n 0``: one process).
 
-    One worker per core. A spare one for the full suite (3 workers on 2 cores ran it in
-    517 s, 2 in 772 s on a loaded machine) starved the browser tests' renderers: drags
-    and dropdowns timed out now and then, so the full suite keeps one per core too."""
+    The full suite: one more worker than cores, as much of it waits on real time
+    (browsers, the simulated chain, simavr) and a spare worker keeps the cores busy (2
+    cores: 3 workers ran it in 517 s, 2 in 772 s, with the same summed test time). The
+    quick tier computes in-process: one worker per core."""
     chosen = any(e.startswith(("-n", "--numprocesses")) for e in extra)
     cores = os.cpu_count() or 1
-    return [] if chosen else ["-n", str(cores)]
+    return [] if chosen else ["-n", str(cores if quick else cores + 1)]
 
 
 def cmd_test(extra: list[str]) -> int:

@@ -73,20 +73,20 @@ def test_workers_take_the_slow_tiers_first_and_a_group_stays_together_in_file_or
     assert [i.nodeid for i in items] == ["slow", "m1", "m2", "browser", "sub", "plain1", "plain2"]
 
 
-PER_CORE = ["-n", str(os.cpu_count())]
+SPARE = ["-n", str(os.cpu_count() + 1)]
 
 
 @pytest.mark.parametrize(
     ("options", "added"),
     [
-        ([], PER_CORE),
-        (["-m", "browser"], PER_CORE),
+        ([], SPARE),
+        (["-m", "browser"], SPARE),
         (["-n", "0"], []),
         (["-n2"], []),
         (["--numprocesses=3"], []),
     ],
 )
-def test_dev_py_test_runs_one_worker_per_core_unless_told_otherwise(options, added):
+def test_dev_py_test_runs_one_worker_more_than_cores_unless_told_otherwise(options, added):
     assert dev.workers(options) == added
     quick = dev.workers(options, quick=True)
     assert quick == ([] if not added else ["-n", str(os.cpu_count())])
