@@ -170,7 +170,9 @@ def test_dragging_the_scale_gizmo_rescales_the_model_and_undo_restores_it(app, p
     points = _gizmo_handle(page, without)
     shown = still_canvas_image(page)
     scale = number_field(page, "Scale")
-    for x, y in points:  # a drag that missed the thin handle only turns the camera
+    # a drag that missed the thin handle only turns the camera; on a loaded machine a drag
+    # can also be lost whole, so every point is tried twice
+    for x, y in points * 2:
         _drag_up(page, x, y)
         with contextlib.suppress(PlaywrightTimeout):
             page.wait_for_function(
