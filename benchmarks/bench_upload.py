@@ -34,32 +34,11 @@ import tempfile
 import time
 from pathlib import Path
 
+# the websocket upload client and the /proc readings the tests use (one implementation)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "limits"))
+from upload_client import reset_peak, rss_mb, shows, upload_many, wait_quiet  # noqa: E402
+
 CHROMIUM = "/usr/bin/chromium"
-
-
-def _status(pid: int) -> tuple[float, float]:
-    """(VmRSS, VmHWM) in MB."""
-    fields = {}
-    with open(f"/proc/{pid}/status") as status:
-        for line in status:
-            key, _, value = line.partition(":")
-            if key in ("VmRSS", "VmHWM"):
-                fields[key] = int(value.split()[0]) / 1024
-    return fields["VmRSS"], fields["VmHWM"]
-
-
-def _cpu_s(pid: int) -> float:
-    with open(f"/proc/{pid}/stat") as stat:
-        fields = stat.read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def _wait_quiet(pid: int, timeout_s: float = 600.0) -> None:
-    quiet, deadline = 0, time.monotonic() + timeout_s
-    while quiet < 2 and time.monotonic() < deadline:
-        before = _cpu_s(pid)
-        time.sleep(1.0)
-        quiet = quiet + 1 if _cpu_s(pid) - before < 0.05 else 0
 
 
 def _serve(env: dict) -> tuple[subprocess.Popen, str]:
@@ -84,18 +63,18 @@ def measure(browser, path: Path, env: dict) -> dict:
         page.set_default_timeout(600_000)
         page.goto(url)
         page.get_by_text("chains ×").first.wait_for(timeout=120_000)
-        _wait_quiet(process.pid)
+        wait_quiet(process.pid)
         with open(f"/proc/{process.pid}/clear_refs", "w") as refs:
             refs.write("5")  # VmHWM := VmRSS
-        rss0, _ = _status(process.pid)
+        rss0, _ = rss_mb(process.pid)
         start = time.monotonic()
         with page.expect_file_chooser() as chooser:
             page.get_by_role("button", name="Upload model").click()
         chooser.value.set_files(str(path))
         page.get_by_text("Could not load big.stl").first.wait_for()
         refused_s = time.monotonic() - start
-        _wait_quiet(process.pid)
-        rss1, peak = _status(process.pid)
+        wait_quiet(process.pid)
+        rss1, peak = rss_mb(process.pid)
         alive = process.poll() is None
         page.close()
     finally:
@@ -106,10 +85,8 @@ def measure(browser, path: Path, env: dict) -> dict:
 
 def parallel(count: int, megabytes: float) -> None:
     """N uploads at once against one upload (the module doc)."""
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "limits"))
     import numpy as np
     import trimesh
-    from upload_client import reset_peak, rss_mb, shows, upload_many, wait_quiet
 
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "model.stl"
@@ -122,7 +99,7 @@ def parallel(count: int, megabytes: float) -> None:
         for uploads, rounds in ((1, 1), (count, 2)):
             process, url = _serve({})
             try:
-                _wait_quiet(process.pid)
+                wait_quiet(process.pid)
                 rss0, _ = rss_mb(process.pid)
                 reset_peak(process.pid)
                 for number in range(rounds):
