@@ -15,6 +15,7 @@ import numpy as np
 from chainfold.planner import limits, ranges
 from chainfold.planner import tolerances as tol
 from chainfold.planner.errors import InputError
+from chainfold.planner.plan_figures import ChainFidelity, PlanFit, Relief
 
 
 class Fold(StrEnum):
@@ -150,7 +151,8 @@ class ChainPlan:
     ``vertices[k]`` is (3, 2) for 'L'/'R' and (4, 2) for 'S', in the order of
     docs/plan-file.md. ``curve_particles`` is K_j (docs/plan-file.md "Roles"); for a single
     planned curve it equals len(folds). ``fidelity`` holds the chain's fidelity figures
-    in mm (docs/plan-file.md "Fidelity"), or None when they were not measured.
+    (planner.plan_figures.ChainFidelity, docs/plan-file.md "Fidelity"), or None when they
+    were not measured.
     ``follows``: "section", or "seen_region" for a chain planned on its section with
     everything between it and the wall filled because its full outline overflows
     (docs/frames.md "Fit"); ``curve`` is then that region's curve and the curve miss
@@ -167,7 +169,7 @@ class ChainPlan:
     error_mm: float
     warnings: tuple[str, ...] = ()
     curve_particles: int | None = None
-    fidelity: dict | None = None
+    fidelity: ChainFidelity | None = None
     follows: str = "section"  # or "seen_region": planned on what is seen from the front
 
     @property
@@ -193,8 +195,11 @@ class DisplayPlan:
     """A whole plan file: edge length, display, chains, optional source and schedule.
 
     ``display`` is None for a plan of a single curve (``chainfold plan-curve``).
-    ``extra`` holds top-level keys this version does not interpret; they are
-    written back unchanged.
+    ``fit``: how the model was scaled and what binds (written among the source's keys, so
+    only with a ``source``); ``relief``: how far the display stands out from the wall
+    (planner.plan_figures; None when not recorded: a plan of no model placed, an older
+    file). ``extra`` holds the other top-level keys ("warnings", "planner", and keys this
+    version does not interpret, written back unchanged).
     """
 
     edge_length: float
@@ -203,6 +208,12 @@ class DisplayPlan:
     source: SourceInfo | None = None
     schedule: tuple[MotorRun, ...] | None = None
     extra: dict = field(default_factory=dict)
+    fit: PlanFit | None = None
+    relief: Relief | None = None
+
+    def __post_init__(self) -> None:
+        if self.fit is not None and self.source is None:
+            raise ValueError("a plan's fit is recorded with its source: the plan has none")
 
     @property
     def folded_per_chain(self) -> int:

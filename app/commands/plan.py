@@ -24,7 +24,7 @@ from chainfold.planner.display.design import Design
 from chainfold.planner.display.placement import FITS, FRONTS, UPS, Placement
 from chainfold.planner.display.regions import FillMode
 from chainfold.planner.display.stages import plan_design, plan_display
-from chainfold.planner.display.summary import placement_facts, summary_table
+from chainfold.planner.display.summary import placement_lines, summary_table
 from chainfold.planner.errors import InputError
 from chainfold.planner.files import UNIT_SCALES, read_json, write_plan
 from chainfold.planner.files.ifc import DEFAULT_EXCLUDED, IfcOptions
@@ -246,14 +246,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"warning: {warning}", file=sys.stderr)
     print(f"plan of {name} -> {args.output or 'stdout'}", file=sys.stderr)
     for line in placement_lines(plan):
-        print(line, file=sys.stderr)
+        print(f"  {line}", file=sys.stderr)
     print(summary_table(plan, plan_verdicts(plan, bundled_profiles_by_name())), file=sys.stderr)
     return 0
-
-
-def placement_lines(plan) -> list[str]:
-    """What the placement chose and why (summary.placement_facts), as summary lines."""
-    return [f"  {what}: {why}" for what, why in placement_facts(plan)]
 
 
 _DISPLAY_OPTIONS = {

@@ -361,7 +361,7 @@ def _chain_plan(
         error_mm=figures.curve_miss_mm,
         warnings=tuple(warnings),
         curve_particles=k,
-        fidelity=figures.as_dict(),
+        fidelity=figures,
         follows=follows,
     )
 

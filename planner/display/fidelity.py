@@ -19,8 +19,6 @@ particles, a set of lattice cells.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import shapely
 
@@ -29,6 +27,7 @@ from chainfold.planner.display.strips import seen_region
 from chainfold.planner.lattice.grid import Lattice, cell_keys
 from chainfold.planner.lattice.metrics import sample_polyline
 from chainfold.planner.notices import Notice
+from chainfold.planner.plan_figures import ChainFidelity
 
 __all__ = [
     "ChainFidelity",
@@ -38,36 +37,6 @@ __all__ = [
     "front_profile",
     "thick_points",
 ]
-
-
-@dataclass(frozen=True)
-class ChainFidelity:
-    """The fidelity figures of one chain, in mm (None: not available without a region).
-
-    worst_point (2,) float is where the curve miss is largest; worst_thick says whether
-    R is at least a particle thick there.
-    """
-
-    front_miss_mm: float
-    curve_miss_mm: float
-    thick_miss_mm: float | None
-    outside_mm: float | None
-    worst_point: np.ndarray
-    worst_thick: bool | None
-
-    def as_dict(self) -> dict:
-        """The plan file's per-chain "fidelity" object (docs/plan-file.md)."""
-        return {
-            "front_miss_mm": self.front_miss_mm,
-            "curve_miss_mm": self.curve_miss_mm,
-            "thick_miss_mm": self.thick_miss_mm,
-            "outside_mm": self.outside_mm,
-        }
-
-    @property
-    def worst_mm(self) -> float:
-        """The larger of the front and whole-curve miss."""
-        return max(self.front_miss_mm, self.curve_miss_mm)
 
 
 def chain_fidelity(curve, cells, lattice: Lattice, region=None, seen=None) -> ChainFidelity:
@@ -417,10 +386,5 @@ def chain_miss_mm(chain) -> float:
     front miss (what the viewer sees) and its miss where the section is a particle thick
     (else the whole curve's); its error_mm when the plan carries no fidelity figures. The
     figure the app colours chains by and names the worst chain with."""
-    f = chain.fidelity or {}
-    front = f.get("front_miss_mm")
-    body = f.get("thick_miss_mm")
-    if body is None:
-        body = f.get("curve_miss_mm")
-    values = [float(v) for v in (front, body) if v is not None]
-    return max(values) if values else float(chain.error_mm)
+    shown = None if chain.fidelity is None else chain.fidelity.shown_miss_mm
+    return float(chain.error_mm) if shown is None else shown

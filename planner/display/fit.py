@@ -23,6 +23,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from chainfold.planner import tolerances as tol
+from chainfold.planner.plan_figures import PlanFit
 
 __all__ = ["FitReport", "Probe", "fit_to_budget", "size_report"]
 
@@ -139,16 +140,17 @@ class FitReport:
             f"scaled to {self.scale:.0%} of that size{smaller}"
         )
 
-    def to_extra(self) -> dict:
-        """The plan's source keys (docs/plan-file.md "Source")."""
-        return {
-            "fit": self.mode,
-            "fit_scale": round(float(self.scale), 6),
-            "fit_binding": self.binding,
-            "fit_note": self.describe(),
-            "fit_shift_mm": round(float(self.shift_mm), 6),
-            "fit_seen_chains": [int(j) for j in self.seen_chains],
-        }
+    def plan_fit(self) -> PlanFit:
+        """What the plan records of this fit (planner.plan_figures.PlanFit; the plan file's
+        "source" keys, docs/plan-file.md)."""
+        return PlanFit(
+            mode=self.mode,
+            scale=float(self.scale),
+            binding=self.binding,
+            note=self.describe(),
+            shift_mm=float(self.shift_mm),
+            seen_chains=tuple(int(j) for j in self.seen_chains),
+        )
 
 
 def fit_to_budget(

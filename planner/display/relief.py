@@ -21,11 +21,11 @@ a relief shows, and a model given gets a warning (``relief_warning``).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
 from chainfold.planner.notices import Notice
+from chainfold.planner.plan_figures import LOW_RELIEF_EDGES, Relief
 
 __all__ = [
     "LOW_RELIEF_EDGES",
@@ -36,96 +36,12 @@ __all__ = [
     "relief_warning",
 ]
 
-#: A display standing out less than this many particle edges beyond a straight chain
-#: shows nothing a viewer would call a relief (the warning's threshold).
-LOW_RELIEF_EDGES = 2.0
 #: A model at most this deep for its smaller size across (as placed) is flat face-on.
 FLAT = 0.1
 #: The "typical" front depth: this percentile over the display's face (robust to a spike).
 TYPICAL_PERCENTILE = 90.0
-#: Depths closer than this (mm) are the same: the plan file's rounding of a vertex.
-_SAME_MM = 1e-6
 #: Heights sampled per particle edge (the front is exact at each sampled height).
 _SAMPLES_PER_EDGE = 8
-
-
-@dataclass(frozen=True)
-class Relief:
-    """The visible relief of a display plan, mm.
-
-    front_mm : the largest depth of the display's front from the wall (0 without particles);
-    typical_mm : its TYPICAL_PERCENTILE over the display's face (every chain, heights every
-        l / 8 from the rail to -H, where the chain reaches), background included;
-    straight_mm : the front of a chain hanging straight, s + l;
-    edge_mm : the particle edge l;
-    model_mm : (width X, depth Y, height Z) of the model's placed bounding box, None
-        without a model; silhouette_mm : the silhouette relief's depth when the display
-        was planned on the model's raised outline (planner.display.silhouette), else None,
-        and silhouette_placed_mm : how deep it came out as placed (the fit scales it).
-    """
-
-    front_mm: float
-    typical_mm: float
-    straight_mm: float
-    edge_mm: float
-    model_mm: tuple[float, float, float] | None = None
-    silhouette_mm: float | None = None
-    silhouette_placed_mm: float | None = None
-
-    @property
-    def stands_out_mm(self) -> float:
-        """How far the front stands out beyond a straight chain (0 for a flat display; a
-        difference below the plan file's micrometre rounding is none)."""
-        out = self.front_mm - self.straight_mm
-        return out if out > _SAME_MM else 0.0
-
-    @property
-    def low(self) -> bool:
-        """Whether it stands out less than LOW_RELIEF_EDGES particle edges."""
-        return self.stands_out_mm < LOW_RELIEF_EDGES * self.edge_mm
-
-    def as_dict(self) -> dict:
-        """The plan file's top-level "relief" object (docs/plan-file.md)."""
-        out = {
-            "front_mm": round(self.front_mm, 6),
-            "typical_mm": round(self.typical_mm, 6),
-            "straight_mm": round(self.straight_mm, 6),
-            "stands_out_mm": round(self.stands_out_mm, 6),
-        }
-        if self.model_mm is not None:
-            width, depth, height = self.model_mm
-            out["model_mm"] = {
-                "width": round(width, 6),
-                "depth": round(depth, 6),
-                "height": round(height, 6),
-            }
-        if self.silhouette_mm is not None:
-            out["silhouette_mm"] = self.silhouette_mm
-        if self.silhouette_placed_mm is not None:
-            out["silhouette_placed_mm"] = round(self.silhouette_placed_mm, 6)
-        return out
-
-    @classmethod
-    def from_dict(cls, data, edge_mm: float) -> Relief | None:
-        """The relief a plan file recorded, None when it holds none (an older plan) or not a
-        well-formed one (the figures are then recomputed from the particles)."""
-        if not isinstance(data, dict):
-            return None
-        try:
-            model = data.get("model_mm")
-            return cls(
-                front_mm=float(data["front_mm"]),
-                typical_mm=float(data["typical_mm"]),
-                straight_mm=float(data["straight_mm"]),
-                edge_mm=float(edge_mm),
-                model_mm=None
-                if model is None
-                else (float(model["width"]), float(model["depth"]), float(model["height"])),
-                silhouette_mm=_optional(data.get("silhouette_mm")),
-                silhouette_placed_mm=_optional(data.get("silhouette_placed_mm")),
-            )
-        except (KeyError, TypeError, ValueError):
-            return None
 
 
 def _optional(value) -> float | None:

@@ -677,8 +677,8 @@ def plan_placed(
     planner: str = DEFAULT_PLANNER,
 ) -> DisplayPlan:
     """Stage 4 for a placed model: ``plan_chains`` by ``planner``; the source then says how
-    the model was scaled and what binds (planner.display.fit.FitReport), and the plan
-    carries its visible relief against the model's placed size (``with_relief``)."""
+    the model was scaled and what binds (the plan's ``fit``, planner.display.fit.FitReport),
+    and the plan carries its visible relief against the model's placed size (``with_relief``)."""
     plan = plan_chains(curves, settings, source=source, progress=progress, planner=planner)
     if placed is not None and source is not None and placed.fit_mode != "transform":
         report = placed.fit  # the budget fit's, made before any edit
@@ -686,13 +686,12 @@ def plan_placed(
             counts = {c.index: c.curve_particles for c in plan.chains}
             n = settings.particles_per_chain
             report = size_report(placed.fit_mode, counts, n, placed.size_limit)
-        extra = {**source.extra, **report.to_extra()}
-        plan = replace(plan, source=replace(source, extra=extra))
+        plan = replace(plan, fit=report.plan_fit())
     return with_relief(plan, placed)
 
 
 def with_relief(plan: DisplayPlan, placed: PlacedModel | None) -> DisplayPlan:
-    """The plan with its visible relief (``extra["relief"]``, planner.display.relief), and
+    """The plan with its visible relief (its ``relief``, planner.display.relief), and
     the low-relief warning among the display's warnings when a model (``placed``) shows
     less than two particle edges of relief."""
     model = None if placed is None else placed.model_size
@@ -702,11 +701,11 @@ def with_relief(plan: DisplayPlan, placed: PlacedModel | None) -> DisplayPlan:
     relief = plan_relief(plan, model, silhouette, placed_depth)
     if relief is None:
         return plan
-    extra = {**plan.extra, "relief": relief.as_dict()}
+    extra = plan.extra
     warning = relief_warning(relief)
     if warning is not None:
-        extra["warnings"] = [*extra.get("warnings", []), warning]
-    return replace(plan, extra=extra)
+        extra = {**extra, "warnings": [*extra.get("warnings", []), warning]}
+    return replace(plan, extra=extra, relief=relief)
 
 
 def plan_design(

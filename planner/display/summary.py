@@ -34,6 +34,7 @@ __all__ = [
     "all_warnings",
     "miss_rows",
     "placement_facts",
+    "placement_lines",
     "relief_text",
     "summarize",
     "summary_table",
@@ -68,11 +69,9 @@ class DisplaySummary:
 
 
 def _worst(chains: tuple[ChainPlan, ...], key: str) -> Worst:
-    values = [
-        (float(c.fidelity[key]), c.index)
-        for c in chains
-        if c.fidelity is not None and c.fidelity.get(key) is not None
-    ]
+    """The largest figure ``key`` (a ChainFidelity field) over the chains that have it."""
+    figures = [(getattr(c.fidelity, key), c.index) for c in chains if c.fidelity is not None]
+    values = [(float(v), j) for v, j in figures if v is not None]
     if not values:
         return Worst(0.0, None)
     value, chain = max(values)
@@ -103,10 +102,8 @@ def summarize(plan: DisplayPlan) -> DisplaySummary:
 
 
 def _relief(plan: DisplayPlan) -> Relief | None:
-    """The relief the plan records (``extra["relief"]``), else measured from its particles."""
-    extra = plan.extra if isinstance(plan.extra, dict) else {}
-    recorded = Relief.from_dict(extra.get("relief"), plan.edge_length)
-    return recorded if recorded is not None else plan_relief(plan)
+    """The relief the plan records, else measured from its particles."""
+    return plan.relief if plan.relief is not None else plan_relief(plan)
 
 
 def relief_text(relief: Relief) -> str:
@@ -194,7 +191,7 @@ def miss_rows(s: DisplaySummary) -> list[tuple[str, float, int]]:
     return rows
 
 
-def placement_facts(plan) -> list[tuple[str, str]]:
+def placement_facts(plan: DisplayPlan) -> list[tuple[str, str]]:
     """What the placement chose and why, from the plan's source: (what, why) pairs, e.g.
     ("up +z", "it stands on a flat base that way"), for the CLI's summary and the app's
     Model panel alike (each sets them in its own type)."""
@@ -207,7 +204,13 @@ def placement_facts(plan) -> list[tuple[str, str]]:
     if "up" in extra:
         facts.append((f"up {extra['up']}", str(extra.get("up_from", ""))))
         facts.append((f"front {extra['front']}", str(extra.get("front_from", ""))))
-    if "fit" in extra:
-        scale = float(extra.get("fit_scale", 1.0))
-        facts.append((f"fit {extra['fit']} ({scale:.0%} of the size fit)", str(extra["fit_note"])))
+    if plan.fit is not None:
+        fit = plan.fit
+        facts.append((f"fit {fit.mode} ({fit.scale:.0%} of the size fit)", fit.note))
     return facts
+
+
+def placement_lines(plan: DisplayPlan) -> list[str]:
+    """The placement facts as summary lines, e.g. "Up +z: it stands on a flat base that
+    way" (the CLI's lines after the plan and the app's Summary)."""
+    return [f"{what[0].upper()}{what[1:]}: {why}" for what, why in placement_facts(plan)]

@@ -1,5 +1,10 @@
 """Plan files (JSON): the DisplayPlan to and from the file's object, and reading and writing it
-(docs/plan-file.md)."""
+(docs/plan-file.md).
+
+The plan's figures (its chains' fidelity, its fit, its relief: planner.plan_figures) are
+typed on the plan and become JSON objects only here; the fit's keys are written among the
+source's, the relief at the top level after the other keys.
+"""
 
 from __future__ import annotations
 
@@ -16,6 +21,7 @@ from chainfold.planner import tolerances as tol
 from chainfold.planner.errors import InputError
 from chainfold.planner.files.plumbing import read_json_as, write_output
 from chainfold.planner.lattice.kinematics import forward
+from chainfold.planner.plan_figures import FIT_KEYS, ChainFidelity, PlanFit, Relief
 from chainfold.planner.plan_model import (
     FOLDS,
     ROLES,
@@ -64,6 +70,7 @@ def plan_to_dict(plan: DisplayPlan) -> dict:
     if plan.source is not None:
         out["source"] = {
             **plan.source.extra,
+            **(plan.fit.as_dict() if plan.fit is not None else {}),
             "name": plan.source.name,
             "sha256": plan.source.sha256,
             "transform": np.asarray(plan.source.transform, dtype=float).tolist(),
@@ -75,6 +82,8 @@ def plan_to_dict(plan: DisplayPlan) -> dict:
         }
     for key, value in plan.extra.items():
         out.setdefault(key, value)
+    if plan.relief is not None:
+        out["relief"] = plan.relief.as_dict()
     return out
 
 
@@ -94,9 +103,7 @@ def _chain_to_dict(chain: ChainPlan) -> dict:
     if chain.follows != "section":
         out["follows"] = chain.follows
     if chain.fidelity is not None:
-        out["fidelity"] = {
-            k: None if v is None else round(float(v), _DECIMALS) for k, v in chain.fidelity.items()
-        }
+        out["fidelity"] = chain.fidelity.as_dict()
     return out
 
 
@@ -129,13 +136,16 @@ def plan_from_dict(data, notes: list[str] | None = None) -> DisplayPlan:
     edge = _number(data.get("edge_length"), "edge_length", positive=True)
     display = _display_from_dict(data["display"], edge) if "display" in data else None
     source = _source_from_dict(data["source"]) if "source" in data else None
+    fit = PlanFit.from_dict(data["source"]) if source is not None else None
     chains_raw = data.get("chains")
     _expect(isinstance(chains_raw, list), "chains", "must be a list")
     _check_size(chains_raw)
     chains = tuple(_chain_from_dict(c, f"chains[{n}]") for n, c in enumerate(chains_raw))
     chains = _plumb_spares(chains, edge, notes)
     schedule = _schedule_from_dict(data["schedule"]) if "schedule" in data else None
-    known = {"format", "version", "units", "edge_length", "display", "source", "chains", "schedule"}
+    # (a "relief" that is not well formed is dropped: its readers measure it again)
+    known = {"format", "version", "units", "edge_length", "display", "source", "chains"}
+    known |= {"schedule", "relief"}
     extra = {k: v for k, v in data.items() if k not in known}
     return DisplayPlan(
         edge_length=edge,
@@ -144,6 +154,8 @@ def plan_from_dict(data, notes: list[str] | None = None) -> DisplayPlan:
         source=source,
         schedule=schedule,
         extra=extra,
+        fit=fit,
+        relief=Relief.from_dict(data.get("relief"), edge),
     )
 
 
@@ -187,7 +199,8 @@ def _source_from_dict(d) -> SourceInfo:
         raise InputError("source.transform must be a 4x4 array of numbers") from None
     _expect(transform.shape == (4, 4), "source.transform", "must be a 4x4 array of numbers")
     _expect(bool(np.isfinite(transform).all()), "source.transform", "must be finite")
-    extra = {k: v for k, v in d.items() if k not in ("name", "sha256", "transform")}
+    kept = ("name", "sha256", "transform", *FIT_KEYS)  # the fit: the plan's ``fit``
+    extra = {k: v for k, v in d.items() if k not in kept}
     return SourceInfo(
         name=str(d.get("name", "")),
         sha256=str(d.get("sha256", "")),
@@ -233,7 +246,7 @@ def _chain_from_dict(c, where: str) -> ChainPlan:
         error_mm=_number(c.get("error_mm", 0.0), f"{where}.error_mm"),
         warnings=tuple(warnings),
         curve_particles=sum(1 for r in roles if r == "curve"),
-        fidelity=_fidelity_from_dict(c.get("fidelity"), f"{where}.fidelity"),
+        fidelity=ChainFidelity.from_dict(c.get("fidelity"), f"{where}.fidelity"),
         follows=_follows(c.get("follows", "section"), f"{where}.follows"),
     )
 
@@ -304,14 +317,6 @@ def _rigid_not_plumb(chain: ChainPlan, spares: list[int], edge: float) -> bool:
     rigid = np.abs(b2 - b - down).max() <= limit and np.abs(a2 - a - down).max() <= limit
     plumb = np.abs(down - (0.0, -edge)).max() <= limit
     return bool(rigid and not plumb)
-
-
-def _fidelity_from_dict(f, where: str) -> dict | None:
-    """The optional per-chain "fidelity" object: figures in mm, null where not measured."""
-    if f is None:
-        return None
-    _expect(isinstance(f, dict), where, "must be a JSON object")
-    return {k: None if v is None else _number(v, f"{where}.{k}") for k, v in f.items()}
 
 
 def _schedule_from_dict(s) -> tuple[MotorRun, ...]:

@@ -1,18 +1,16 @@
-"""The summary's placement lines: the worst chain, how the model was placed and why, and
-the one change that fixes what does not fit or follow (docs/app.md "Panels").
+"""The summary's worst-chain line and the one change that fixes what does not fit or follow
+(docs/app.md "Panels"); how the model was placed is planner.display.summary.placement_lines.
 
 Pure, so the wording is tested without a browser; the figures come from the plan (its
-chains' fidelity figures, docs/plan-file.md "Fidelity", and its source's placement keys,
-docs/frames.md "Fit").
+chains' fidelity figures, docs/plan-file.md "Fidelity", and its fit, docs/frames.md "Fit").
 """
 
 from __future__ import annotations
 
 from chainfold.planner.display.fidelity import chain_miss_mm
-from chainfold.planner.display.summary import placement_facts
 from chainfold.planner.plan_model import DisplayPlan
 
-__all__ = ["one_fix", "placement_lines", "worst_chain_line"]
+__all__ = ["one_fix", "worst_chain_line"]
 
 
 def worst_chain_line(plan: DisplayPlan) -> str:
@@ -30,15 +28,10 @@ def worst_chain_line(plan: DisplayPlan) -> str:
     return f"Worst chain: {c.index}, misses by {miss:.1f} mm ({miss / l:.1f} l)"
 
 
-def placement_lines(plan: DisplayPlan) -> list[str]:
-    """Up, front and fit as the placement chose them, and why (summary.placement_facts)."""
-    return [f"{what[0].upper()}{what[1:]}: {why}" for what, why in placement_facts(plan)]
-
-
 def one_fix(plan: DisplayPlan) -> str | None:
     """The one change that fixes what does not fit (or follow), or None when all is well."""
-    extra = plan.source.extra if plan.source is not None else {}
-    fit = extra.get("fit")
+    fit = plan.fit.mode if plan.fit is not None else None
+    binding = plan.fit.binding if plan.fit is not None else None
     l = plan.edge_length
     over = [c for c in plan.chains if c.status == "overflow"]
     if over:
@@ -53,7 +46,7 @@ def one_fix(plan: DisplayPlan) -> str | None:
     if worst is None or chain_miss_mm(worst) <= l:
         return None
     miss = chain_miss_mm(worst) / l
-    if extra.get("fit_binding") == "particles":
+    if binding == "particles":
         return (
             f"more particles per chain: chain {worst.index} misses by "
             f"{miss:.1f} l, and the fit could then keep a larger size, "
@@ -61,6 +54,6 @@ def one_fix(plan: DisplayPlan) -> str | None:
         )
     return (
         f"none in the placement: chain {worst.index} misses by {miss:.1f} l "
-        f"with the model at full size ({extra.get('fit_binding') or 'no fit'} binds); its "
+        f"with the model at full size ({binding or 'no fit'} binds); its "
         "features are thinner than a particle (its warnings say which)"
     )

@@ -11,11 +11,11 @@ it is offered below, once a dry run has checked it (panels.fixes).
 
 from __future__ import annotations
 
-from chainfold.app.web.panels.fit_text import placement_lines, worst_chain_line
-from chainfold.planner.display.relief import Relief
-from chainfold.planner.display.summary import miss_rows, relief_text, summarize
+from chainfold.app.web.panels.fit_text import worst_chain_line
+from chainfold.planner.display.summary import miss_rows, placement_lines, relief_text, summarize
 from chainfold.planner.mechanics.analysis import Analysis
 from chainfold.planner.notices import code_of
+from chainfold.planner.plan_figures import Relief
 from chainfold.planner.plan_model import DisplayPlan
 
 __all__ = ["low_relief", "relief_lines", "summary_markdown"]
