@@ -78,11 +78,8 @@ SETTINGS = (
 
 
 def _worst(plan, key: str) -> float | None:
-    values = [
-        c.fidelity[key]
-        for c in plan.chains
-        if c.fidelity is not None and c.fidelity.get(key) is not None
-    ]
+    figures = [getattr(c.fidelity, key) for c in plan.chains if c.fidelity is not None]
+    values = [v for v in figures if v is not None]
     return max(values) / plan.edge_length if values else None
 
 
@@ -96,7 +93,6 @@ def measure(loaded, placement: Placement, planner: str | None) -> tuple[dict, fl
     start = time.perf_counter()
     plan = plan_display(loaded, settings, placement=placement, **options)
     seconds = time.perf_counter() - start
-    extra = plan.source.extra
     statics = "-"
     if plan.folded_per_chain > 0:
         statics = "yes" if analyze_plan(plan).feasible else "no"
@@ -109,8 +105,8 @@ def measure(loaded, placement: Placement, planner: str | None) -> tuple[dict, fl
         "outside": _worst(plan, "outside_mm"),
         "k_star": plan.folded_per_chain,
         "n": settings.particles_per_chain,
-        "scale": float(extra.get("fit_scale", 1.0)),
-        "binding": extra.get("fit_binding"),
+        "scale": plan.fit.scale if plan.fit is not None else 1.0,
+        "binding": plan.fit.binding if plan.fit is not None else None,
         "planner": plan.extra.get("planner", planner or "?"),
     }
     return row, seconds

@@ -34,7 +34,7 @@ FIGURES = ("front_miss_mm", "thick_miss_mm", "outside_mm")
 
 def worst(chains, key: str, l: float) -> str:
     """The largest figure over ``chains`` in l, with its chain, or '-' without chains."""
-    values = [(c.fidelity[key] or 0.0, c.index) for c in chains if c.fidelity is not None]
+    values = [(getattr(c.fidelity, key) or 0.0, c.index) for c in chains if c.fidelity is not None]
     if not values:
         return "-"
     value, index = max(values)

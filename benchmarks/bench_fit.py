@@ -45,11 +45,10 @@ def app_case() -> None:
         seconds, result = best(lambda design=design: MeshPipeline().compute(design))
         plan = result.plan
         overflows = sum(c.status == "overflow" for c in plan.chains)
-        extra = plan.source.extra
         results[fit] = seconds
         print(
             f"  fit {fit:6s} {seconds:6.3f} s   overflows {overflows:2d}   "
-            f"scale {extra['fit_scale']:.3f}   {extra['fit_note']}"
+            f"scale {plan.fit.scale:.3f}   {plan.fit.note}"
         )
     ratio = results["budget"] / results["size"]
     verdict = "ok" if results["budget"] < APP_TARGET_S else "OVER"

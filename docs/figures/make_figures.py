@@ -83,8 +83,8 @@ def strip_figure(name: str, region) -> None:
         (HERE / f"strip_{name}_{planner}.svg").write_text(svg)
         f = chain.fidelity
         print(
-            f"strip_{name}_{planner}: front miss {f['front_miss_mm']:.1f} mm, "
-            f"outside {f['outside_mm']:.1f} mm"
+            f"strip_{name}_{planner}: front miss {f.front_miss_mm:.1f} mm, "
+            f"outside {f.outside_mm:.1f} mm"
         )
 
 

@@ -100,7 +100,7 @@ def main() -> None:
             (HERE / f"{name}_chain.svg").write_text(
                 chain_figure(loaded, plan, index), encoding="utf-8"
             )
-            print(f"{name}: chain {index}; {plan.source.extra['fit_note']}")
+            print(f"{name}: chain {index}; {plan.fit.note}")
 
 
 if __name__ == "__main__":
