@@ -6,7 +6,7 @@ from chainfold.app.web.context import AppContext, Tone
 from chainfold.app.web.design.session import PlanResult
 from chainfold.app.web.panels.guidance import advice_markdown, advise, warning_texts
 from chainfold.app.web.panels.replan_progress import ReplanProgress
-from chainfold.app.web.panels.summary_text import low_relief, summary_markdown
+from chainfold.app.web.panels.summary_text import low_relief, summary_markdown, warnings_label
 from chainfold.planner.errors import InputError
 from chainfold.planner.ranges import silhouette_depth
 
@@ -53,11 +53,11 @@ class SummaryPanel:
             self.ctx.design_name(result.design), result.plan, result.analysis
         )
         self._offer(result)
-        advice = advise(warning_texts(result.plan, result.analysis))
+        texts = warning_texts(result.plan, result.analysis)
+        advice = advise(texts)
         if advice:
             self.warnings.content = advice_markdown(advice, check=self.ctx.fixes_of(result))
-            kinds = "1 kind" if len(advice) == 1 else f"{len(advice)} kinds"
-            self.warnings_folder.label = f"Warnings: {kinds}, what to change (click)"
+            self.warnings_folder.label = warnings_label(texts, advice)
         self.warnings_folder.visible = bool(advice)
 
     def _offer(self, result: PlanResult) -> None:

@@ -12,13 +12,14 @@ it is offered below, once a dry run has checked it (panels.fixes).
 from __future__ import annotations
 
 from chainfold.app.web.panels.fit_text import worst_chain_line
+from chainfold.app.web.panels.guidance import Advice, warning_texts
 from chainfold.planner.display.summary import miss_rows, placement_lines, relief_text, summarize
 from chainfold.planner.mechanics.analysis import Analysis
 from chainfold.planner.notices import code_of
 from chainfold.planner.plan_figures import Relief
 from chainfold.planner.plan_model import DisplayPlan
 
-__all__ = ["low_relief", "relief_lines", "summary_markdown"]
+__all__ = ["low_relief", "relief_lines", "summary_markdown", "warnings_label"]
 
 
 def _duration(ms: float) -> str:
@@ -65,6 +66,14 @@ def relief_lines(relief: Relief | None, warning) -> list[str]:
     return lines
 
 
+def warnings_label(texts: list[str], advice: list[Advice]) -> str:
+    """The Warnings folder's label: the count the summary's "Warnings: N" line gives (the
+    same ``warning_texts``: the plan's warnings, and the fold analysis's problems when the
+    fold is not feasible), and the kinds they group into (panels.guidance.advise)."""
+    kinds = "1 kind" if len(advice) == 1 else f"{len(advice)} kinds"
+    return f"Warnings: {len(texts)} ({kinds}), what to change (click)"
+
+
 def summary_markdown(
     model_name: str | None, plan: DisplayPlan, analysis: Analysis | None = None
 ) -> str:
@@ -94,7 +103,7 @@ def summary_markdown(
         f"Overflows: {s.overflows}" + (f" (chains {shown})" if overflow else ""),
         "",
         *_seen_lines(s.seen_region),
-        f"Warnings: {s.warnings}",
+        f"Warnings: {len(warning_texts(plan, analysis))}",
         "",
         worst_chain_line(plan),
     ]
