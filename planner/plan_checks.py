@@ -1,4 +1,5 @@
-"""Checks of a plan file against the contract's geometry (``chainfold validate``).
+"""Checks of a plan file against the contract's geometry (``chainfold validate``; the contract:
+docs/plan-file.md "The contract", its checks: "What chainfold validate checks").
 
 Three layers, each linear in the file: ``size_problems`` counts chains, particles, curve
 points and schedule entries against the limits before anything else looks at them

@@ -1,9 +1,10 @@
 """How faithfully a planned chain shows its true section (docs/plan-file.md "Fidelity").
 
-Every figure is measured against the TRUE section: the chain's curve (the contract's
-section curve, the plan's "curve") and its region R (the wall-connected part the curve
-bounds), never against anything a planner made of them. The chain is its curve
-particles, a set of lattice cells.
+Every figure is measured against the TRUE section: the chain's curve (its section curve,
+docs/frames.md "From a section to a chain curve"; the plan's "curve") and its region R
+(the wall-connected part the curve bounds), never against anything a planner made of
+them. The chain is its curve particles, a set of lattice cells. The figures are a
+ChainFidelity (planner.plan_figures), the plan's record of them.
 
 - front miss: the frontmost point of R at every height (what a viewer sees) to the
   curve particles, cracks narrower than a particle closed (strips.seen_region); without

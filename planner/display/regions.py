@@ -70,8 +70,9 @@ def assemble_section(segments, gap: float) -> SectionShapes:
     """Join (k, 2, 2) float segments into closed loops (as polygons) and open pieces.
 
     End points closer than ``gap`` to another free end are joined first. Closed
-    loops of any nesting become polygons (their union fills nested holes, which the
-    contract ignores anyway); lines that close nothing are the open pieces.
+    loops of any nesting become polygons (their union fills nested holes: a chain's
+    region has none, docs/frames.md "From a section to a chain curve"); lines that close
+    nothing are the open pieces.
     """
     segments = np.asanyarray(segments, dtype=np.float64).reshape(-1, 2, 2)
     empty = SectionShapes(Polygon(), ())
