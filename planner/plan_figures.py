@@ -21,9 +21,10 @@ import numpy as np
 
 from chainfold.planner.errors import InputError
 
-__all__ = ["FIT_KEYS", "ChainFidelity", "PlanFit", "Relief"]
+__all__ = ["DECIMALS", "FIT_KEYS", "LOW_RELIEF_EDGES", "ChainFidelity", "PlanFit", "Relief"]
 
-#: Figures in the plan file are rounded to this many decimals of a mm.
+#: The plan file rounds lengths to this many decimals of a mm (a micrometre's thousandth,
+#: far below any tolerance of the lattice).
 DECIMALS = 6
 #: Depths closer than this (mm) are the same: the plan file's rounding of a vertex.
 _SAME_MM = 1e-6

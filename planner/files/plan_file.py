@@ -21,7 +21,7 @@ from chainfold.planner import tolerances as tol
 from chainfold.planner.errors import InputError
 from chainfold.planner.files.plumbing import read_json_as, write_output
 from chainfold.planner.lattice.kinematics import forward
-from chainfold.planner.plan_figures import FIT_KEYS, ChainFidelity, PlanFit, Relief
+from chainfold.planner.plan_figures import DECIMALS, FIT_KEYS, ChainFidelity, PlanFit, Relief
 from chainfold.planner.plan_model import (
     FOLDS,
     ROLES,
@@ -46,7 +46,6 @@ __all__ = [
 
 PLAN_FORMAT = "chainfold-plan"
 PLAN_VERSION = 1
-_DECIMALS = 6  # mm: a micrometre's thousandth, far below any tolerance of the lattice
 
 
 def plan_to_dict(plan: DisplayPlan) -> dict:
@@ -97,7 +96,7 @@ def _chain_to_dict(chain: ChainPlan) -> dict:
             {"fold": f, "role": r, "vertices": v}
             for f, r, v in zip(chain.folds, chain.roles, _round_each(chain.vertices), strict=True)
         ],
-        "error_mm": round(float(chain.error_mm), _DECIMALS),
+        "error_mm": round(float(chain.error_mm), DECIMALS),
         "warnings": list(chain.warnings),
     }
     if chain.follows != "section":
@@ -108,7 +107,7 @@ def _chain_to_dict(chain: ChainPlan) -> dict:
 
 
 def _round(array) -> list:
-    return (np.round(np.asarray(array, dtype=np.float64), _DECIMALS) + 0.0).tolist()
+    return (np.round(np.asarray(array, dtype=np.float64), DECIMALS) + 0.0).tolist()
 
 
 def _round_each(arrays) -> list[list]:
