@@ -32,7 +32,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from bench_localize import EDGE, _plan, firmware_pty
+from bench_localize import EDGE, FOLD_CASES, _plan, firmware_pty
 
 from chainfold.hardware.driver.session import DeviceSession
 from chainfold.hardware.settings import DriverSettings, MotorSpeed
@@ -119,7 +119,7 @@ def fold_figures() -> None:
     print("\nfold operations: firmware in simavr vs model T(N, k) vs Python controller")
     head = f"  {'chains':>6} {'N':>3} {'k':>3} {'model':>8} {'python':>8} {'firmware':>9}"
     print(head + "  fw/model  fw/python")
-    for chains, per_run in ((1, 1), (1, 2), (1, 3), (2, 1), (3, 2), (4, 2)):
+    for chains, per_run in (*FOLD_CASES, (4, 2)):  # within the straps' heat, as there
         times = {}
         for kind in ("python", "firmware"):
             with (

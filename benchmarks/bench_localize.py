@@ -21,6 +21,11 @@
 Run: python3 dev.py bench localize [N ...]           (the Python controller)
      python3 dev.py bench localize --firmware [N ...]  (both; with N: the firmware only)
      python3 dev.py bench localize --speed [--full]    (section 3 only)
+
+docs/hardware.md holds the measured tables between ``<!-- BEGIN measured:NAME -->`` and
+``<!-- END measured:NAME -->``: "localize" (section 1, the rows of ``DOC_ROWS``: written
+by a run with ``--firmware`` and no N) and "fold-times" (section 2: written by every run
+without N). A run that measured a table in part only prints it.
 """
 
 from __future__ import annotations
@@ -46,6 +51,29 @@ from chainfold.planner.plan_model import ChainPlan, DisplayPlan, DisplaySettings
 ROOT = Path(__file__).resolve().parents[1]
 FIRMWARE = ROOT / "hardware" / "firmware"
 ELF = FIRMWARE / "build" / "chainfold.elf"
+DOC = ROOT / "docs" / "hardware.md"
+
+sys.path.insert(0, str(ROOT / "docs" / "figures"))  # generated_blocks.py: the marked blocks
+import generated_blocks  # noqa: E402
+
+#: The controllers as the page names them.
+CONTROLLERS = {"python": "Python", "firmware": "firmware in simavr"}
+#: (controller, N) of the page's localization rows, in order: the default runs.
+DOC_ROWS = (("python", 30), ("python", 84), ("python", 160), ("firmware", 30), ("firmware", 84))
+#: The page's localization table: its header and rule (the rows follow, one per DOC_ROWS).
+LOCALIZE_HEADER = (
+    "| controller | N | paper's walk: probes / writes / device s "
+    "| group testing: probes / writes / device s | group / walk: probes, writes, time "
+    "| peak heat (walk / group) |\n|---|---|---|---|---|---|"
+)
+#: (chains, particles per run) of the fold plans: two runs each, at most
+#: profile.max_particles_for_edge(EDGE) per chain and run (the straps' heat).
+FOLD_CASES = ((1, 1), (1, 2), (2, 1), (3, 2))
+#: The page's fold-time table: header and rule (a row per motor speed and FOLD_CASES).
+FOLD_HEADER = (
+    "| motor | chains | N | k | model T(N, k) ms | simulated ms | simulated / model |\n"
+    "|---|---|---|---|---|---|---|"
+)
 
 #: The fold plans use the paper's particle (the edge its t_mot and counts were measured
 #: with), so that its T(N, k) applies unscaled.
@@ -100,22 +128,68 @@ def localize_once(kind: str, particles: int, method: str) -> tuple:
     return report.probes, report.switch_writes, report.time_ms, peak, wall
 
 
-def localize_figures(kind: str, sizes: list[int]) -> None:
+def localize_figures(kind: str, sizes: list[int]) -> dict[int, tuple]:
+    """Print both methods' figures per N; {N: (walk figures, group figures)}, each the
+    (probes, writes, device ms, peak heat) of ``localize_once``."""
     print(f"\nlocalizing one chain on the {kind} controller (ratios to the paper's walk)")
     print(
         f"  {'N':>4} {'method':9} {'probes':>7} {'writes':>7} {'device s':>9}"
         f"  {'probes':>6} {'writes':>6} {'time':>6}  {'peak heat':>9}  {'host s':>6}"
     )
+    figures = {}
     for n in sizes:
-        base = None
+        runs = []
         for method in ("pairwise", "group"):
             probes, writes, ms, peak, wall = localize_once(kind, n, method)
-            base = base or (probes, writes, ms)
+            runs.append((probes, writes, ms, peak))
+            base = runs[0]
             print(
                 f"  {n:4d} {method:9} {probes:7d} {writes:7d} {ms / 1000:9.1f}"
                 f"  {probes / base[0]:6.3f} {writes / base[1]:6.3f} {ms / base[2]:6.3f}"
-                f"  {peak:9.3f}  {wall:6.1f}"
+                f"  {peak:9.3f}  {wall:6.1f}",
+                flush=True,
             )
+        figures[n] = tuple(runs)
+    return figures
+
+
+def localize_row(kind: str, n: int, walk: tuple, group: tuple) -> str:
+    """One row of the page's localization table from two ``localize_once`` figures."""
+
+    def cell(probes, writes, ms, _peak) -> str:
+        return f"{probes} / {writes} / {ms / 1000:.1f}"
+
+    ratios = ", ".join(f"{g / w:.2f}" for g, w in zip(group[:3], walk[:3], strict=True))
+    return (
+        f"| {CONTROLLERS[kind]} | {n} | {cell(*walk)} | {cell(*group)} | {ratios} "
+        f"| {walk[3]:.3f} / {group[3]:.3f} |"
+    )
+
+
+def localize_table(measured: dict[str, dict[int, tuple]]) -> str:
+    """The page's localization block: the table of DOC_ROWS, then the firmware's device
+    time against the Python controller's (the same probes and writes, checked here)."""
+    rows = [localize_row(kind, n, *measured[kind][n]) for kind, n in DOC_ROWS]
+    ratios = []
+    for n in sorted(set(measured["python"]) & set(measured["firmware"])):
+        for fw, py in zip(measured["firmware"][n], measured["python"][n], strict=True):
+            assert fw[:2] == py[:2], f"N = {n}: the firmware probed or wrote differently"
+            ratios.append(fw[2] / py[2])
+    return (
+        LOCALIZE_HEADER
+        + "\n"
+        + "\n".join(rows)
+        + "\n\nThrough the firmware: the same probes and switch writes as on the Python "
+        f"controller, in {min(ratios):.2f}–{max(ratios):.2f} × its device time."
+    )
+
+
+def write_block(name: str, body: str) -> None:
+    """Replace docs/hardware.md's block ``measured:NAME`` by ``body``."""
+    text = DOC.read_text(encoding="utf-8")
+    new = generated_blocks.replace_block(text, name, body, "docs/hardware.md", kind="measured")
+    DOC.write_text(new, encoding="utf-8")
+    print(f"wrote docs/hardware.md block measured:{name}", file=sys.stderr)
 
 
 def _plan(chains: int, per_run: int, side: str = "L") -> DisplayPlan:
@@ -136,26 +210,39 @@ def _plan(chains: int, per_run: int, side: str = "L") -> DisplayPlan:
     return DisplayPlan(EDGE, plans, display=display, schedule=runs)
 
 
-def fold_figures() -> None:
+def fold_figures() -> str:
+    """Print the fold times against the model; the page's fold-time table."""
     profile = HardwareProfile()
     print("\nfold operations: simulated vs model T(N, k) (second run of each plan)")
     print(f"  {'speed':9} {'chains':>6} {'N':>3} {'k':>3} {'model ms':>9} {'sim ms':>9}  sim/model")
+    rows = []
     for speed in (MotorSpeed.MEASURED, MotorSpeed.NOMINAL):
-        # at most profile.max_particles_for_edge(EDGE) per chain and run (the straps' heat)
-        for chains, per_run in ((1, 1), (1, 2), (2, 1), (3, 2)):
+        for chains, per_run in FOLD_CASES:
             settings = DriverSettings(motor_speed=speed)
             where = url(chains, 2 * per_run, edge=EDGE)
             with DeviceSession(where, settings=settings) as session:
                 job = session.fold(_plan(chains, per_run))
             timing = job.timings[1]
             model = fold_time_model(timing.particles, timing.switches, profile, speed)
+            ratio = timing.time_ms / model
             print(
                 f"  {speed.value:9} {chains:6d} {timing.particles:3d} {timing.switches:3d} "
-                f"{model:9.1f} {timing.time_ms:9.1f}  {timing.time_ms / model:.4f}"
+                f"{model:9.1f} {timing.time_ms:9.1f}  {ratio:.4f}"
             )
+            rows.append(fold_row(speed.value, chains, timing, model))
     print(
         "  (k counts switch writes over all chains; the motor stops on whole encoder counts,"
         " so a run takes 37 or 38 counts for 37.67 per particle)"
+    )
+    return FOLD_HEADER + "\n" + "\n".join(rows)
+
+
+def fold_row(speed: str, chains: int, timing, model_ms: float) -> str:
+    """One row of the page's fold-time table: a run's ``timing`` (particles, switches,
+    time_ms) against the model's ``model_ms``."""
+    return (
+        f"| {speed} | {chains} | {timing.particles} | {timing.switches} | {model_ms:.1f} "
+        f"| {timing.time_ms:.1f} | {timing.time_ms / model_ms:.3f} |"
     )
 
 
@@ -216,16 +303,19 @@ def main() -> int:
         return 0
     firmware = "--firmware" in args
     sizes = [int(a) for a in args if a != "--firmware"]
+    measured = {}
     if not (firmware and sizes):
-        localize_figures("python", sizes or [30, 84, 160])
+        measured["python"] = localize_figures("python", sizes or [30, 84, 160])
     if firmware:
         build = subprocess.run(["make", "-C", str(FIRMWARE)], capture_output=True, text=True)
         if build.returncode != 0:
             print(build.stdout, build.stderr)
             return 1
-        localize_figures("firmware", sizes or [30, 84])
+        measured["firmware"] = localize_figures("firmware", sizes or [30, 84])
+    if all(n in measured.get(kind, {}) for kind, n in DOC_ROWS):
+        write_block("localize", localize_table(measured))
     if not sizes:
-        fold_figures()
+        write_block("fold-times", fold_figures())
         speed_figures(full=False)
     return 0
 

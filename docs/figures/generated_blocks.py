@@ -1,6 +1,7 @@
-"""Generated blocks of a docs page: ``<!-- BEGIN generated:NAME -->`` ... ``END`` markers
-whose body a table script writes (hardware_tables.py, mechanics_tables.py), and the
-command line both scripts share (``--check`` exits 1 when a block is stale)."""
+"""Marked blocks of a docs page: ``<!-- BEGIN generated:NAME -->`` ... ``END`` markers
+whose body a table script writes (hardware_tables.py, mechanics_tables.py), ``measured:NAME``
+ones a benchmark writes (benchmarks/bench_localize.py), and the command line both table
+scripts share (``--check`` exits 1 when a block is stale)."""
 
 from __future__ import annotations
 
@@ -11,14 +12,15 @@ from collections.abc import Callable
 from pathlib import Path
 
 
-def replace_block(text: str, name: str, body: str, page: str = "the page") -> str:
-    """``text`` with the generated block ``name`` replaced by ``body``."""
-    tag = re.escape(name)
-    pattern = re.compile(
-        rf"(<!-- BEGIN generated:{tag} -->\n).*?(<!-- END generated:{tag} -->)", re.DOTALL
-    )
+def replace_block(
+    text: str, name: str, body: str, page: str = "the page", kind: str = "generated"
+) -> str:
+    """``text`` with the block ``KIND:NAME`` replaced by ``body``: ``generated`` (computed
+    by a table script) or ``measured`` (written by a benchmark, benchmarks/bench_localize.py)."""
+    tag = re.escape(f"{kind}:{name}")
+    pattern = re.compile(rf"(<!-- BEGIN {tag} -->\n).*?(<!-- END {tag} -->)", re.DOTALL)
     if not pattern.search(text):
-        raise SystemExit(f"{page} has no generated block {name!r}")
+        raise SystemExit(f"{page} has no {kind} block {name!r}")
     return pattern.sub(lambda m: m.group(1) + body + "\n" + m.group(2), text)
 
 
