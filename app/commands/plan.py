@@ -20,10 +20,10 @@ import numpy as np
 from chainfold.app.progress import ProgressBar
 from chainfold.assets import bundled_names, bundled_path
 from chainfold.planner.display.chain_plans import DEFAULT_PLANNER, PLANNERS
-from chainfold.planner.display.design import Design
+from chainfold.planner.display.design import Design, Model
 from chainfold.planner.display.placement import FITS, FRONTS, UPS, Placement
 from chainfold.planner.display.regions import FillMode
-from chainfold.planner.display.stages import plan_design, plan_display
+from chainfold.planner.display.stages import plan_design
 from chainfold.planner.display.summary import placement_lines, summary_table
 from chainfold.planner.errors import InputError
 from chainfold.planner.files import UNIT_SCALES, read_json, write_plan
@@ -198,49 +198,18 @@ def run(args: argparse.Namespace) -> int:
     path = resolve_model(args.mesh)
     max_bytes = None if args.max_mb is None else positive_limit(args.max_mb, "--max-mb") * 1e6
     project = _read_project(path)
-    bar = ProgressBar()
     if project is not None:
         design = _override_display(project, args)
         if args.silhouette is not None:
             design = design.with_silhouette(args.silhouette)
-        name = design.model.name if design.model is not None else "a project without a model"
-        try:
-            plan = plan_design(design, progress=bar, planner=args.planner)
-        finally:
-            bar.close()
     else:
-        transform = parse_transform(args.transform)
-        if args.no_fit and args.fit not in (None, "none"):
-            raise InputError(f"--no-fit and --fit {args.fit} contradict each other")
-        fit = "none" if args.no_fit else (args.fit or "budget")
-        placement = Placement(up=args.up, front=args.front, fit=fit, depth_scale=args.depth_scale)
-        ifc = IfcOptions(args.ifc_include, args.ifc_exclude, args.ifc_storey)
-        if not ifc.is_default and path.suffix.lower() != ".ifc":
-            raise InputError(
-                f"--ifc-include, --ifc-exclude and --ifc-storey need an IFC model, not {path.name}"
-            )
-        with _quiet_trimesh():
-            loaded = load_mesh_isolated(
-                path, units=args.units, max_bytes=max_bytes, weld=False, ifc=ifc
-            )
-        for warning in loaded.warnings:
-            print(f"warning: {warning}", file=sys.stderr)
-        if transform is not None:
-            transform = transform @ np.diag([loaded.unit_scale] * 3 + [1.0])
-        name = loaded.name
-        try:
-            plan = plan_display(
-                loaded,
-                settings,
-                transform=transform,
-                placement=placement,
-                fill=args.fill,
-                progress=bar,
-                planner=args.planner,
-                silhouette=args.silhouette,
-            )
-        finally:
-            bar.close()
+        design = _model_design(path, args, settings, max_bytes)
+    name = design.model.name if design.model is not None else "a project without a model"
+    bar = ProgressBar()
+    try:
+        plan = plan_design(design, progress=bar, planner=args.planner)
+    finally:
+        bar.close()
     write_plan(plan, args.output)
     for warning in plan.extra.get("warnings", []):
         print(f"warning: {warning}", file=sys.stderr)
@@ -249,6 +218,36 @@ def run(args: argparse.Namespace) -> int:
         print(f"  {line}", file=sys.stderr)
     print(summary_table(plan, plan_verdicts(plan, bundled_profiles_by_name())), file=sys.stderr)
     return 0
+
+
+def _model_design(path: Path, args: argparse.Namespace, settings, max_bytes) -> Design:
+    """The design of a model file and the placement and fill options: the model loaded in a
+    child process of its own (planner/files/isolated.py), its warnings printed."""
+    transform = parse_transform(args.transform)
+    if args.no_fit and args.fit not in (None, "none"):
+        raise InputError(f"--no-fit and --fit {args.fit} contradict each other")
+    fit = "none" if args.no_fit else (args.fit or "budget")
+    placement = Placement(
+        up=args.up, front=args.front, fit=fit, depth_scale=args.depth_scale, transform=transform
+    )
+    ifc = IfcOptions(args.ifc_include, args.ifc_exclude, args.ifc_storey)
+    if not ifc.is_default and path.suffix.lower() != ".ifc":
+        raise InputError(
+            f"--ifc-include, --ifc-exclude and --ifc-storey need an IFC model, not {path.name}"
+        )
+    with _quiet_trimesh():
+        loaded = load_mesh_isolated(
+            path, units=args.units, max_bytes=max_bytes, weld=False, ifc=ifc
+        )
+    for warning in loaded.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    return Design(
+        Model(loaded, b""),  # the file's bytes are kept by a project only
+        placement,
+        settings=settings,
+        fill=FillMode.parse(args.fill).value,
+        silhouette=args.silhouette,
+    )
 
 
 _DISPLAY_OPTIONS = {

@@ -256,6 +256,8 @@ def placement_transform(
     """
     if placement.transform is not None:
         _, unit_scale, _ = _model_of(mesh)
+        if unit_scale == 1.0:  # exactly the matrix given (a product would turn -0.0 to 0.0)
+            return placement.transform.copy()
         return placement.transform @ np.diag([unit_scale, unit_scale, unit_scale, 1.0])
     return placement_frame(mesh, placement).matrix(placement, settings, relative_scale)
 

@@ -1,13 +1,15 @@
-"""Design -> plan for the app: the planner's stages (planner.display.stages) with caches.
+"""Design -> plan for the app: ``plan_design`` (planner.display.stages) with cached stages.
 
-The placed model is cached per (model, placement, adjustment, geometric settings) and
+The pipeline is the ``Stages`` that ``plan_design`` takes the placed model and the chain
+curves from, so the app plans by the one composition the CLI uses. The placed model is
+cached per (model, placement, adjustment, geometric settings) and
 the chain curves per (the same, fill), so a brush stroke or a change of particles per
 chain neither places nor sections the mesh again. The fit to the particle budget
 (docs/frames.md "Fit") places by the plans, so with it N and the fill join the
 placed model's key, and its curves come with the placed model. The caches keep the
 entries of the last two models only, so an old upload's mesh is not held here. Each stage
-is timed for the summary and the app benchmark. The fold-time analysis runs separately,
-after the plan is shown.
+is timed for the summary and the app benchmark ("place", "curves"; "plan": the rest, the
+edits included). The fold-time analysis runs separately, after the plan is shown.
 """
 
 from __future__ import annotations
@@ -17,17 +19,9 @@ import time
 from collections import OrderedDict
 
 from chainfold.app.web.design.session import PlanResult
-from chainfold.planner.display.chain_plans import DEFAULT_PLANNER, ChainCurve, Progress, report
+from chainfold.planner.display.chain_plans import DEFAULT_PLANNER, ChainCurve, Progress
 from chainfold.planner.display.design import Design
-from chainfold.planner.display.stages import (
-    PlacedModel,
-    edit_curves,
-    place_model,
-    placed_curves,
-    plan_placed,
-    source_info,
-    wall_curves,
-)
+from chainfold.planner.display.stages import PlacedModel, Stages, placed_curves, plan_design
 from chainfold.planner.mechanics.analysis import Analysis, analyze_plan
 from chainfold.planner.mechanics.profile import HardwareProfile
 from chainfold.planner.plan_model import DisplayPlan, DisplaySettings
@@ -46,7 +40,7 @@ def _geometry_key(settings: DisplaySettings) -> tuple:
     )
 
 
-class MeshPipeline:
+class MeshPipeline(Stages):
     """Plans designs; ``compute(design) -> PlanResult`` is what the re-planner runs."""
 
     def __init__(
@@ -81,25 +75,21 @@ class MeshPipeline:
         )
         if design.placement.fit == "budget":
             key += (design.settings.particles_per_chain, design.fill)
-        return self._cached(
-            self._placed,
-            key,
-            lambda: place_model(
-                design.model.loaded,
-                design.placement,
-                design.settings,
-                design.adjust,
-                fill=design.fill,
-                silhouette=design.silhouette,
-            ),
-        )
+        return self._cached(self._placed, key, lambda: Stages.placed_model(self, design))
 
-    def curves(self, design: Design) -> list[ChainCurve]:
-        """Every chain's curve (with its warnings) from the placed model; wall lines without one."""
+    def curves(
+        self,
+        design: Design,
+        placed: PlacedModel | None = None,
+        progress: Progress | None = None,
+    ) -> list[ChainCurve]:
+        """Every chain's curve (with its warnings) from the placed model (``placed``, else
+        the cached one), before the edits; wall lines without a model."""
         settings = design.settings
-        placed = self.placed_model(design)
         if placed is None:
-            return wall_curves(settings)
+            placed = self.placed_model(design)
+        if placed is None:
+            return Stages.curves(self, design, None)
         key = (
             design.model,
             design.placement,
@@ -110,41 +100,28 @@ class MeshPipeline:
         )
         if design.placement.fit == "budget":
             key += (settings.particles_per_chain,)
-        return self._cached(self._curves, key, lambda: placed_curves(placed, settings, design.fill))
+        return self._cached(
+            self._curves, key, lambda: placed_curves(placed, settings, design.fill, progress)
+        )
 
     def analyse(self, plan: DisplayPlan) -> Analysis:
         """The fold schedule, time and forces of a plan under this pipeline's profile."""
         return analyze_plan(plan, self._profile)
 
     def compute(self, design: Design, progress: Progress | None = None) -> PlanResult:
-        """Place, section, edit and plan ``design``, each stage timed.
+        """Plan ``design`` by ``plan_design`` on this pipeline's cached stages, each timed.
 
         ``progress(fraction 0..1, stage)`` is told how far it is (the planner's stages)."""
-        t0 = time.perf_counter()
-        report(progress, 0.0, "placing the model")
-        placed = self.placed_model(design)
-        t1 = time.perf_counter()
-        curves = edit_curves(self.curves(design), design.edits, design.settings)
-        t2 = time.perf_counter()
-        source = None
-        if placed is not None:
-            source = source_info(design.model.loaded, placed.transform, design.fill, placed)
-        plan = plan_placed(
-            placed,
-            curves,
-            design.settings,
-            source=source,
-            edited=bool(design.edits),
-            progress=progress,
-            planner=self._planner,
-        )
-        t3 = time.perf_counter()
-        timings = {"place": t1 - t0, "curves": t2 - t1, "plan": t3 - t2}
+        timed = _Timed(self)
+        start = time.perf_counter()
+        plan = plan_design(design, stages=timed, progress=progress, planner=self._planner)
+        total = time.perf_counter() - start
+        timings = {**timed.seconds, "plan": total - sum(timed.seconds.values())}
         return PlanResult(
             design=design,
             plan=plan,
-            placed=placed,
-            curves=tuple(c.curve for c in curves),
+            placed=timed.placed,
+            curves=tuple(c.curve for c in plan.chains),
             timings_ms={k: v * 1000 for k, v in timings.items()},
         )
 
@@ -178,3 +155,27 @@ def _forget_models_but_newest(cache: OrderedDict, kept: int) -> None:
             newest.append(key[0])
     for key in [k for k in cache if k[0] not in newest[:kept]]:
         del cache[key]
+
+
+class _Timed(Stages):
+    """A pipeline's stages for one ``compute``: the time each took, and the placed model."""
+
+    def __init__(self, pipeline: MeshPipeline) -> None:
+        self.pipeline = pipeline
+        self.seconds = {"place": 0.0, "curves": 0.0}
+        self.placed: PlacedModel | None = None
+
+    def placed_model(self, design: Design) -> PlacedModel | None:
+        start = time.perf_counter()
+        self.placed = self.pipeline.placed_model(design)
+        self.seconds["place"] += time.perf_counter() - start
+        return self.placed
+
+    def curves(self, design, placed, progress=None) -> list[ChainCurve]:
+        start = time.perf_counter()
+        curves = self.pipeline.curves(design, placed, progress)
+        self.seconds["curves"] += time.perf_counter() - start
+        return curves
+
+    def source(self, design, placed):
+        return self.pipeline.source(design, placed)
