@@ -8,10 +8,10 @@ from pathlib import Path
 
 from chainfold.app.svg_figure import chain_svg
 from chainfold.assets import bundled_names, bundled_path
+from chainfold.planner.display.single_chain import single_chain_plan
 from chainfold.planner.errors import InputError
 from chainfold.planner.files import dumps_plan, plan_to_dict, read_curve_csv, write_output
 from chainfold.planner.files.plumbing import write_texts
-from chainfold.planner.lattice.single_chain import single_chain_plan
 
 
 def register(subparsers) -> None:

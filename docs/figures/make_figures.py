@@ -12,8 +12,8 @@ from shapely.geometry import box
 from chainfold.app.svg_figure import chain_svg
 from chainfold.planner.display.chain_plans import ChainCurve, plan_chains
 from chainfold.planner.display.regions import boundary_curve
+from chainfold.planner.display.single_chain import single_chain_plan
 from chainfold.planner.display.strips import strip_curve
-from chainfold.planner.lattice.single_chain import single_chain_plan
 from chainfold.planner.plan_model import DisplaySettings
 
 HERE = Path(__file__).resolve().parent

@@ -32,6 +32,7 @@ __all__ = [
     "PLANNERS",
     "ChainCurve",
     "Progress",
+    "chain_plan",
     "curve_particle_counts",
     "display_warnings",
     "parse_planner",
@@ -301,8 +302,60 @@ def _chain_plan(
     notes: tuple[str, ...] = (),
     seen=None,
 ) -> ChainPlan:
-    """ChainPlan of one chain: curve, tail and spare particles (or overflow)."""
-    n, l = settings.particles_per_chain, settings.edge_length
+    """ChainPlan of one chain of a display (``chain_plan``), its pose and figures shared by
+    the chains of its shape (planner.display.chain_memo)."""
+    shape = _SHAPES.of(item)
+    return chain_plan(
+        item,
+        plan,
+        k,
+        k_star,
+        settings.particles_per_chain,
+        settings.start_point,
+        notes=notes,
+        seen=seen,
+        cached=lambda key, make: MEMO.get(shape, key, make),
+    )
+
+
+#: cached(key, make) -> make()'s value, made once per key (``chain_plan``'s memo).
+Cached = Callable[[tuple, Callable[[], object]], object]
+
+
+def _afresh(key: tuple, make: Callable[[], object]) -> object:
+    return make()
+
+
+def chain_plan(
+    item: ChainCurve,
+    plan: CurvePlan,
+    k: int,
+    k_star: int,
+    n: int,
+    start,
+    *,
+    notes: tuple[str, ...] = (),
+    seen=None,
+    cached: Cached = _afresh,
+) -> ChainPlan:
+    """The ChainPlan of one chain: a display's (``plan_chains``) or one curve's
+    (``chainfold plan-curve``, planner.display.single_chain).
+
+    ``plan``: the walk of the chain's curve (extended straight down for a display), K_j =
+    ``k`` of its particles on the curve, ``k_star`` = K* the particles every chain folds,
+    ``n`` = N the chain's particles, ``start`` (2,) S0. K_j > N: "overflow", the first N
+    particles all curve; else "ok", curve / tail / spare particles (docs/plan-file.md
+    "Roles"). ``seen``: the chain's region with its gaps closed, if known. ``cached``: a
+    memo for the pose and the figures (a display shares them by shape).
+
+    The figures are measured against the true curve (``item.curve``; ``item.section`` for
+    a chain planned on its seen region) over the curve particles (planner.display.
+    fidelity). ``error_mm`` is their curve miss, the one error figure of every plan: the
+    directed Hausdorff distance from the curve, sampled every ERROR_SAMPLE * l, to the
+    curve particles, each sample measured exactly to the cells; it is what docs/plan-file.md
+    "Fidelity" defines, and is measured once with the other figures.
+    """
+    l = plan.edge_length
     warnings = [*item.warnings, *notes]
     if k > n:
         status = "overflow"
@@ -314,24 +367,19 @@ def _chain_plan(
         folds = tuple(plan.folds[:k_star]) + ("S",) * (n - k_star)
         roles = ("curve",) * k + ("tail",) * (k_star - k) + ("spare",) * (n - k_star)
         covered = plan.cells[:k]
-    shape = _SHAPES.of(item)
-    start = settings.start_point
-    vertices = MEMO.get(  # chains of one shape and fold count have one pose
-        shape,
+    vertices = cached(  # chains of one shape and fold count have one pose
         ("vertices", l, float(start[0]), float(start[1]), folds),
         lambda: tuple(forward(folds, l, start).contract_vertices()),
     )
     key = ("figures", l, tuple(plan.lattice.origin), covered.tobytes())
-    figures = MEMO.get(
-        shape, key, lambda: chain_fidelity(shape.curve, covered, plan.lattice, shape.region, seen)
+    figures = cached(
+        key, lambda: chain_fidelity(item.curve, covered, plan.lattice, item.region, seen)
     )
     follows = "section"
     if item.section is not None:  # planned on its seen region: the miss of the true section
         follows = "seen_region"
-        true = MEMO.get(
-            shape,
-            key + ("section",),
-            lambda: chain_fidelity(shape.section, covered, plan.lattice),
+        true = cached(
+            key + ("section",), lambda: chain_fidelity(item.section, covered, plan.lattice)
         )
         figures = replace(figures, curve_miss_mm=true.curve_miss_mm, worst_point=true.worst_point)
     if status == "overflow":
