@@ -316,25 +316,33 @@ def _adjusted(base: np.ndarray, adjust: Adjust | None, centre: np.ndarray) -> np
 def edit_curves(
     curves: list[ChainCurve], edits: tuple[Edit, ...], settings: DisplaySettings
 ) -> list[ChainCurve]:
-    """The curves with the user's shape edits applied (planner.display.edits)."""
+    """The curves with the user's shape edits applied (planner.display.edits).
+
+    A chain whose curve the edits change keeps no region (its curve no longer bounds the
+    sliced one); one a curve override replaced keeps none of its section's warnings
+    either (they were about the section, not about the curve it now follows).
+    """
     if not edits:
         return list(curves)
+    xs = settings.chain_x()
     edited = apply_edits(
         [c.curve for c in curves],
-        settings.chain_x(),
+        xs,
         edits,
         pitch=settings.pitch,
         min_u=float(settings.start_point[0]),
         min_v=-settings.height,
     )
-    # an unedited chain stays the same object (the planner's memo knows it); an edited
-    # curve no longer bounds the sliced region: it keeps none
-    return [
-        c
-        if np.array_equal(points, c.curve)
-        else ChainCurve(c.index, c.x, np.asarray(points, dtype=np.float64), c.warnings)
-        for c, points in zip(curves, edited, strict=True)
-    ]
+    overrides = [e for e in edits if isinstance(e, CurveOverride)]
+    out = []
+    for c, x, points in zip(curves, xs, edited, strict=True):
+        if np.array_equal(points, c.curve):
+            out.append(c)  # unedited: the same object (the planner's memo knows it)
+            continue
+        replaced = any(e.applies_to(float(x), settings.pitch) for e in overrides)
+        warnings = () if replaced else c.warnings
+        out.append(ChainCurve(c.index, c.x, np.asarray(points, dtype=np.float64), warnings))
+    return out
 
 
 def source_info(
