@@ -20,7 +20,7 @@ is sectioned again: every chain is new) and a brush stroke (``session.change`` a
 scene callback calls it; curves cached). The baseline, measured in the same run, is the same
 change with the planner's memo and the pipeline's caches emptied first (what it costs
 uncached). The fidelity figures of the pitch change's plan are also timed against the
-straightforward reference implementation (tests/planner/fidelity_reference.py), asserting
+straightforward reference implementation (tests/planner/display/fidelity_reference.py), asserting
 the same figures. The target is under 150 ms for the whole change.
 """
 
@@ -45,7 +45,7 @@ import viser
 import zstandard
 from websockets.sync.client import connect
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "planner"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "planner" / "display"))
 
 from fidelity_reference import reference_fidelity  # noqa: E402
 

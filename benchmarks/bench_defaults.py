@@ -16,7 +16,7 @@ time (place, section, plan; the model
 already loaded). The last row sums the overflows and gives the time ratio after /
 before, measured in the same run.
 
-Then the models built by the tests (tests/mesh/built_models.py), which need no folder:
+Then the models built by the tests (tests/support/built_models.py), which need no folder:
 the two-storey IFC house as a BIM viewer shows it (the default choice of elements,
 docs/frames.md "IFC models") and with everything its export holds (plot, rooms, opening
 solids, trees: what chainfold read before), and a facade relief with a flat back as a
@@ -39,7 +39,7 @@ from chainfold.planner.mechanics.analysis import analyze_plan
 from chainfold.planner.plan_model import DisplaySettings
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests" / "mesh"))  # the models the tests build
+sys.path.insert(0, str(ROOT / "tests"))  # support: the models the tests build
 MESHES = real_models_dir() or Path("absent-real-models")
 OUT = ROOT / "docs" / "defaults.md"
 
@@ -114,7 +114,7 @@ def measure(loaded, placement: Placement, planner: str | None) -> tuple[dict, fl
 
 def built_models(folder: Path) -> list[tuple[str, object]]:
     """(label, LoadedMesh) of the models the tests build, written to ``folder``."""
-    from built_models import house_ifc, relief_file
+    from support.built_models import house_ifc, relief_file
 
     from chainfold.planner.files.ifc import DEFAULT_EXCLUDED, IfcOptions
 
@@ -189,7 +189,7 @@ def main(argv: list[str]) -> int:
         '"statics feasible" is planner.mechanics.analysis with the default hardware profile; '
         "*seen region*: chains whose full outline overflows even at half size, planned on "
         'what is seen from the front (docs/frames.md "Fit"). The last four rows are models '
-        "the tests build (tests/mesh/built_models.py): an IFC house as BIM viewers show it "
+        "the tests build (tests/support/built_models.py): an IFC house as BIM viewers show it "
         "and with everything its export holds, and a flat-backed facade relief as a Z-up STL "
         "and a Y-up OBJ. [fidelity.md](fidelity.md) compares the two planners at one "
         "placement.\n\n" + "\n".join(lines) + "\n" + PICTURES

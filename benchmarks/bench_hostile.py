@@ -1,4 +1,4 @@
-"""Benchmark: every hostile input of tests/limits/hostile_cases.py, with its outcome.
+"""Benchmark: every hostile input of tests/support/hostile_cases.py, with its outcome.
 
     python3 dev.py bench hostile
 
@@ -17,8 +17,8 @@ import sys
 import tempfile
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "limits"))
-from hostile_cases import Case, build_cases, run_case  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from support.hostile_cases import Case, build_cases, run_case  # noqa: E402
 
 
 def main() -> int:

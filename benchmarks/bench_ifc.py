@@ -3,7 +3,7 @@ the way BIM viewers read it (docs/frames.md "IFC models").
 
     python3 dev.py bench ifc [REPEATS] [big]
 
-The house is the two-storey IFC4 house of tests/mesh/built_models.py (walls with window
+The house is the two-storey IFC4 house of tests/support/built_models.py (walls with window
 and door openings, slabs, a pitched roof, rooms, a terrain plot with trees, furniture;
 about 2.5 MB), written to a temporary folder. Both runs are child processes timed from
 outside (best of REPEATS, default 3) on the default display:
@@ -35,8 +35,8 @@ from pathlib import Path
 from timing import CHILD_ENV, best  # noqa: E402  (benchmarks/timing.py)
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests" / "mesh"))  # the house builder the tests use
-from built_models import house_ifc  # noqa: E402
+sys.path.insert(0, str(ROOT / "tests"))  # support: the house builder the tests use
+from support.built_models import house_ifc  # noqa: E402
 
 from chainfold.planner.files.ifc import read_ifc  # noqa: E402
 
@@ -70,11 +70,11 @@ BEFORE = (
     OLD_LOADER
     + """
 import sys
-from chainfold.planner.display import stages
+from chainfold.planner.display import fit
 from chainfold.planner.files import meshes
 meshes._read_ifc = old_read_ifc
 # the fit before: an overflowing chain stayed overflowing (the search's own result again)
-stages._BudgetSearch.run_seen = lambda search, shift: search.run(shifts=(shift,))
+fit.BudgetSearch.run_seen = lambda search, shift: search.run(shifts=(shift,))
 from chainfold.app.cli import main
 sys.exit(main(["plan", *sys.argv[1:]]))
 """

@@ -13,7 +13,7 @@ Baseline, measured in the same run: the path before this benchmark existed,
 kept here. Its loader merged every vertex with trimesh (``process=True``) after a
 ``np.cross`` area test, and its plan writer rounded every particle on its own and
 wrote the JSON with one ``json.dumps`` per value, recursively (kept in
-tests/core/old_plan_writer.py, the reference of the text layout). The whole-process
+tests/planner/files/old_plan_writer.py, the reference of the text layout). The whole-process
 baseline is a child Python doing that around today's section, curves and
 planning; the chains of both plans must be equal, which is checked. The stages
 are then timed in this process (best of REPEATS): load, place, section, regions
@@ -51,7 +51,8 @@ CLI_ARGS = ["--transform", "identity", "--chains", "64", "--pitch", "4", "--edge
 CLI_ARGS += ["--particles", "600", "--planner", "paper"]  # the target is the paper's walk
 BIN = Path(sys.executable).parent
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests" / "core"))  # the old writer, kept as the tests' reference
+# the old writer, kept as the tests' reference
+sys.path.insert(0, str(ROOT / "tests" / "planner" / "files"))
 from old_plan_writer import old_dumps  # noqa: E402
 
 
@@ -163,7 +164,7 @@ def main() -> int:
 PARTS = (
     ("imports (some inside the parts below)", "<frozen importlib._bootstrap>", "_find_and_load"),
     ("read the model (in its child)", "isolated.py", "load_mesh_isolated"),
-    ("place, section, plan", "stages.py", "plan_display"),
+    ("place, section, plan", "stages.py", "plan_design"),
     ("the summary's statics rows", "verdict.py", "plan_verdicts"),
     ("write the plan file", "plan_file.py", "write_plan"),
 )

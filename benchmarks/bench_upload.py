@@ -18,7 +18,7 @@ baseline's growth to the refused upload's.
 
 ``python3 dev.py bench upload parallel [N] [MB]`` (default 6 browsers, a 66 MB STL of
 1.3M faces): N browsers upload a model at once, twice, and one browser once, each on a
-fresh server (tests/limits/upload_client.py: websocket clients speaking viser's protocol,
+fresh server (tests/support/upload_client.py: websocket clients speaking viser's protocol,
 no Chromium needed); printed per run: the server's resident growth once it and its reader
 children are quiet, its peak, and whether the model was loaded.
 """
@@ -35,8 +35,8 @@ import time
 from pathlib import Path
 
 # the websocket upload client and the /proc readings the tests use (one implementation)
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "limits"))
-from upload_client import reset_peak, rss_mb, shows, upload_many, wait_quiet  # noqa: E402
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from support.upload_client import reset_peak, rss_mb, shows, upload_many, wait_quiet  # noqa: E402
 
 CHROMIUM = "/usr/bin/chromium"
 

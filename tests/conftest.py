@@ -3,7 +3,7 @@
 Every test is marked by what it needs, so that ``python3 dev.py test --quick`` can leave
 out what is slow to start (README.md "More"):
 
-- ``browser``: a real Chromium (the tests/browser folder, or a browser fixture);
+- ``browser``: a real Chromium (the tests/app/browser folder, or a browser fixture);
 - ``firmware``: the reference firmware built and run in simavr;
 - ``owfs``: the OWFS 1-Wire stack (owserver);
 - ``subprocess``: starts a program (the CLI, a virtual chain on a pty, a capped child);
@@ -41,7 +41,7 @@ settings.register_profile("chainfold", deadline=None)
 settings.register_profile("quick", deadline=None, max_examples=10)
 settings.load_profile(os.environ.get("CHAINFOLD_HYPOTHESIS", "chainfold"))
 
-# tests/real_meshes-style helpers of one folder are imported by their module name.
+# The helpers shared by the test folders are imported as ``support.<module>`` (tests/support).
 sys.path.insert(0, str(Path(__file__).parent))
 
 #: Fixtures that bring up a browser.

@@ -47,8 +47,8 @@ class Item:
 
 def test_a_module_fixture_keeps_its_module_on_one_worker_and_a_shared_build_its_users():
     assert tiers._xdist_group(Item("tests/a.py::t", fixtures={"tmp_path": "function"})) is None
-    module = Item("tests/web/test_b.py::t[1]", fixtures={"server": "module"})
-    assert tiers._xdist_group(module) == "tests/web/test_b.py"
+    module = Item("tests/app/web/test_b.py::t[1]", fixtures={"server": "module"})
+    assert tiers._xdist_group(module) == "tests/app/web/test_b.py"
     both = Item("tests/c.py::t", fixtures={"house_ifc_path": "session", "app": "module"})
     assert tiers._xdist_group(both) == "house_ifc_path"
     # a session fixture of each worker's own (the browser) groups nothing

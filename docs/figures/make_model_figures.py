@@ -1,5 +1,5 @@
 """Draw the placed-model figures of docs/frames.md and docs/defaults.md with chainfold's own
-code: the IFC house and the flat-backed relief the tests build (tests/mesh/built_models.py),
+code: the IFC house and the flat-backed relief the tests build (tests/support/built_models.py),
 placed by the defaults, seen from the front with the chain planes, and one chain's plan.
 
 Run: .venv/bin/python docs/figures/make_model_figures.py
@@ -22,8 +22,8 @@ from chainfold.planner.files.ifc import DEFAULT_EXCLUDED, IfcOptions
 from chainfold.planner.plan_model import DisplaySettings
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parents[1] / "tests" / "mesh"))
-from built_models import house_ifc, relief_file  # noqa: E402
+sys.path.insert(0, str(HERE.parents[1] / "tests"))
+from support.built_models import house_ifc, relief_file  # noqa: E402
 
 
 def front_svg(loaded, plan, width_px: int = 480) -> str:

@@ -140,7 +140,7 @@ def build_world(config: SimConfig) -> tuple[list[SimChain], list[SimBus | FastBu
     (the same nodes in the order the bus sees them), the same for every controller.
 
     The buses are transaction-level (``FastBus``) unless ``config.bus_model`` asks for the
-    bit-level ``SimBus``: both show the same wire (tests/hardware/test_hw_fast_bus.py)."""
+    bit-level ``SimBus``: both show the same wire (tests/hardware/sim/test_hw_fast_bus.py)."""
     profile = config.profile
     faults = config.faults
     rng = np.random.default_rng(config.seed)

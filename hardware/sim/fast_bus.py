@@ -3,7 +3,7 @@
 ``SimBus`` (hardware/sim/bus.py) runs every DS2413's programme one time slot at a time,
 so a bus of 161 nodes costs ~10^5 generator steps per ROM search and ~10^3 per switch
 write. This bus shows the same wire for any sequence of resets, slots, byte writes and
-reads (``tests/hardware/test_hw_fast_bus.py`` compares both on random chains, dead nodes
+reads (``tests/hardware/sim/test_hw_fast_bus.py`` compares both on random chains, dead nodes
 and random traffic), with three observations:
 
 - Every awake node is in the same phase of the same programme (they all heard the same

@@ -13,7 +13,7 @@ import time
 
 import pytest
 import serial
-from hw_helpers import (
+from support.hw_helpers import (
     RawLink,
     device,
     kill_while_powered,

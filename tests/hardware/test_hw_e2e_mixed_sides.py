@@ -11,7 +11,7 @@ import json
 import signal
 
 import pytest
-from hw_helpers import (
+from support.hw_helpers import (
     device,
     make_plan,
     profile_from_truth,

@@ -9,7 +9,7 @@ import signal
 import threading
 
 import pytest
-from hw_helpers import device, make_plan, read_state, virtual_chain, write_fold_plan
+from support.hw_helpers import device, make_plan, read_state, virtual_chain, write_fold_plan
 
 from chainfold.hardware.driver.session import DeviceSession
 from chainfold.hardware.errors import EmergencyStopped
@@ -166,7 +166,7 @@ def test_missing_port_is_a_usage_error(tmp_path):
 def test_virtual_chain_refuses_a_bad_fault_with_exit_2():
     import subprocess
 
-    from hw_helpers import CLI
+    from support.hw_helpers import CLI
 
     result = subprocess.run(
         [*CLI, "virtual-chain", "--fault", "gremlins:3"], capture_output=True, text=True, timeout=30

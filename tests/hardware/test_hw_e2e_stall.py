@@ -8,7 +8,7 @@ import dataclasses
 import signal
 
 import pytest
-from hw_helpers import device, make_plan, read_state, virtual_chain
+from support.hw_helpers import device, make_plan, read_state, virtual_chain
 
 from chainfold.planner.files import write_plan, write_profile
 from chainfold.planner.mechanics.analysis import analyze_plan

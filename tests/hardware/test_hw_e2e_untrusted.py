@@ -11,7 +11,13 @@ import json
 import signal
 
 import pytest
-from hw_helpers import device, profile_from_truth, read_state, virtual_chain, write_fold_plan
+from support.hw_helpers import (
+    device,
+    profile_from_truth,
+    read_state,
+    virtual_chain,
+    write_fold_plan,
+)
 
 pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGTERM"), reason="needs POSIX signals")
 

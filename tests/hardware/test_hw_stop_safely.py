@@ -12,7 +12,7 @@ import subprocess
 import time
 
 import pytest
-from hw_helpers import (
+from support.hw_helpers import (
     CLI,
     device,
     read_state,

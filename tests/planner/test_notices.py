@@ -65,7 +65,7 @@ def test_an_overflow_carries_what_it_needs_and_has():
 
 
 def test_a_miss_at_a_thin_feature_carries_how_far():
-    # a sheet 1 mm thick, planned by the paper's walk, which erases it (tests/planner/
+    # a sheet 1 mm thick, planned by the paper's walk, which erases it (tests/planner/display/
     # test_fidelity.py works the figures by hand)
     region = box(-10, -100, 10, 0).union(box(10, -21, 60, -20))
     curve = np.array([[10, 0], [10, -20], [60, -20], [60, -21], [10, -21], [10, -100]], float)

@@ -9,7 +9,7 @@ so nothing is drawn in a colour the legend does not explain.
 The particle fills are chosen to stay apart for colour-blind viewers too: the miss grades
 run from a light yellow (off by more than l) over red (more than 2 l) to charcoal
 (overflow), beside the fold colours' orange and blue; the device state's L is a dark plum,
-not a purple an overflow could be mistaken for. ``tests/web/test_viewer_palette.py``
+not a purple an overflow could be mistaken for. ``tests/app/web/test_viewer_palette.py``
 measures every pair (CIE Lab distance under simulated protan-, deutan- and tritanopia).
 """
 

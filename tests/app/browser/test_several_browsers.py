@@ -1,0 +1,83 @@
+"""Several browsers on one server: every client's fields show the state the plan was made
+from, and a new client sees no stale upload notification (docs/app.md "Several browsers")."""
+
+from __future__ import annotations
+
+import re
+import time
+from pathlib import Path
+
+from .helpers import number_field, open_app, summary_text, upload
+
+ASSETS = Path(__file__).resolve().parents[3] / "assets" / "examples"
+
+
+def _shown_chains(page) -> int | None:
+    match = re.search(r"(\d+) chains ×", summary_text(page))
+    return int(match.group(1)) if match else None
+
+
+def _settled(pages, timeout: float = 30.0) -> tuple[list[str], list[int | None]]:
+    """Wait until every page's Chains field and summary agree (or the timeout passes)."""
+    deadline = time.monotonic() + timeout
+    while True:
+        fields = [number_field(p, "Chains").input_value() for p in pages]
+        shown = [_shown_chains(p) for p in pages]
+        agreed = len(set(fields)) == 1 and len(set(shown)) == 1 and fields[0] == str(shown[0])
+        if agreed or time.monotonic() > deadline:
+            return fields, shown
+        pages[0].wait_for_timeout(250)
+
+
+def test_two_browsers_changing_chains_at_once_agree_with_the_plan(server, browser):
+    app = server("--chains", "8")
+    pages = [browser.new_page(), browser.new_page()]
+    try:
+        for page in pages:
+            page.set_default_timeout(30_000)
+            open_app(page, app.url, "8 chains")
+        for trial, values in enumerate([("33", "11"), ("7", "19"), ("14", "9"), ("5", "27")]):
+            fields = [number_field(p, "Chains") for p in pages]
+            for field, value in zip(fields, values, strict=True):
+                field.fill(value)
+            for field in fields:  # both changes reach the server within milliseconds
+                field.press("Enter")
+            got_fields, got_shown = _settled(pages)
+            # (which value wins is the server's order of arrival; a field being typed into while
+            # the other browser's value arrives may even combine them: any is fine, as long as
+            # every client shows the one the plan was made from)
+            assert got_shown[0] is not None, (trial, got_shown)
+            assert got_fields == [str(got_shown[0])] * 2, (trial, got_fields, got_shown)
+            assert got_shown == [got_shown[0]] * 2
+            # and it stays so
+            pages[0].wait_for_timeout(1500)  # real time: nothing flips back meanwhile
+            assert _settled(pages, timeout=0)[0] == got_fields
+        assert app.alive
+    finally:
+        for page in pages:
+            page.close()
+
+
+def test_a_new_browser_sees_no_stale_upload_notification(server, browser):
+    app = server("--chains", "4")
+    first = browser.new_page()
+    late = browser.new_page()
+    try:
+        first.set_default_timeout(30_000)
+        late.set_default_timeout(30_000)
+        open_app(first, app.url)
+        upload(first, "Upload model", ASSETS / "pyramid.stl")
+        first.get_by_text("Loaded pyramid.stl").first.wait_for()
+        first.wait_for_timeout(3000)  # past the grace period of the upload's acknowledgements
+        late.goto(app.url)
+        stale = []
+        deadline = time.monotonic() + 8.0  # a replayed notification would show at once
+        while time.monotonic() < deadline:
+            stale += late.get_by_text(re.compile("Uploading")).all_inner_texts()
+            late.wait_for_timeout(100)  # the poll of a real-time window
+        assert stale == []
+        open_app(late, app.url)
+        assert number_field(late, "Chains").input_value() == "4"
+    finally:
+        first.close()
+        late.close()

@@ -1,0 +1,117 @@
+"""Localization end to end on the Python virtual controller: in process (``chainfoldsim://``)
+and over a real pty (``chainfold virtual-chain``; the dead node also through the firmware
+in simavr), judged by the simulator's ground truth (its nodes' latches, its state file's
+order and heat), never by the driver's report."""
+
+import json
+
+import pytest
+from support.firmware import ELF, firmware_build
+from support.hw_helpers import device, read_state, virtual_chain
+
+from chainfold.hardware.driver.localize import ChainBroken
+from chainfold.hardware.driver.session import DeviceSession
+
+
+def url(particles, chains=1, seed=7, extra=""):
+    return (
+        f"chainfoldsim://?chains={chains}&particles={particles}&seed={seed}&speed=max"
+        f"&strap-spread=1{extra}"
+    )
+
+
+def controller(session):
+    return session.rig.link.port.controller
+
+
+@pytest.mark.parametrize("method", ["pairwise", "group"])
+def test_both_methods_find_the_true_order_and_leave_every_latch_idle(method):
+    with DeviceSession(url(12, chains=2)) as session:
+        session.discover()
+        report = session.localize(method, force=True)
+        sim = controller(session)
+        truth = [c["roms"] for c in sim.snapshot()["chains"]]
+        assert session.chains() == truth
+        latches = [(n.pioa_latch, n.piob_latch) for c in sim.chains for n in c.nodes]
+        assert set(latches) == {(1, 1)}  # every node LOW: the power-up state
+        assert sim.snapshot()["bus"] == "data" and sim.snapshot()["motor"] == "off"
+    assert report.probes > 0 and report.switch_writes > 0 and report.time_ms > 0
+
+
+@pytest.mark.parametrize(("where", "dead"), [("top", 0), ("middle", 6), ("bottom", 12)])
+@pytest.mark.parametrize("method", ["pairwise", "group"])
+def test_a_dead_node_is_named_instead_of_success(where, dead, method):
+    with DeviceSession(url(12, extra=f"&fault=dead-node:{dead}")) as session:
+        session.discover()
+        with pytest.raises(ChainBroken) as caught:
+            session.localize(method, force=True)
+        sim = controller(session)
+        truth = sim.snapshot()["chains"][0]["roms"]
+        assert sim.snapshot()["bus"] == "data"
+        assert {(n.pioa_latch, n.piob_latch) for n in sim.chains[0].nodes} == {(1, 1)}
+        assert not session.snapshot().localized
+    error = caught.value
+    text = str(error)
+    assert text.startswith("chain 0: the order breaks") and "(dead or silent)" in text
+    assert error.bus == 0 and error.position == dead
+    if where == "top":
+        assert error.rom.hex() == truth[1] and f"above rung 1 ({truth[1]})" in text
+        assert "12 of 13 rungs ordered" in text
+    else:
+        assert error.rom.hex() == truth[dead - 1]
+        assert f"below rung {dead} ({truth[dead - 1]})" in text
+        pieces = " + ".join(str(n) for n in (dead, 12 - dead) if n)
+        assert f"{pieces} of 13 rungs ordered" in text
+        assert [[r.hex() for r in p] for p in error.segments][0] == truth[:dead]
+
+
+def test_a_dead_node_over_a_pty_is_one_line_and_exit_3(tmp_path, controller):
+    options = ("--chains", "2", "--particles", "9", "--speed", "max", "--seed", "3", *controller)
+    with virtual_chain(tmp_path, *options, "--fault", "dead-node:1.4") as (pty, state_file):
+        result = device(pty, "localize")
+        truth = read_state(state_file)
+    assert result.returncode == 3, (result.stdout, result.stderr)
+    lines = [line for line in result.stderr.splitlines() if "order breaks" in line]
+    assert len(lines) == 1 and "Traceback" not in result.stderr
+    rom = truth["chains"][1]["roms"][3]
+    assert f"chain 1: the order breaks below rung 4 ({rom.upper()})" in lines[0]
+    assert truth["bus"] == "data" and truth["motor"] == "off"
+
+
+def test_two_chains_in_lockstep_over_a_pty(tmp_path):
+    options = ("--chains", "2", "--particles", "20", "--speed", "max", "--seed", "4")
+    with virtual_chain(tmp_path, *options) as (pty, state_file):
+        result = device(pty, "localize")
+        truth = read_state(state_file)
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)["chains"] == [c["roms"] for c in truth["chains"]]
+
+
+@pytest.mark.slow  # about 40 s (group) and 110 s (pairwise) with the state file written
+@pytest.mark.parametrize("method", ["group", "pairwise"])
+def test_no_strap_heats_past_a_quarter_of_its_unlock_heat_at_n_160(tmp_path, method):
+    state = tmp_path / "state.json"
+    with DeviceSession(url(160, seed=2, extra=f"&state={state}")) as session:
+        session.discover()
+        report = session.localize(method, force=True)
+        truth = read_state(state)
+        assert session.chains() == [c["roms"] for c in truth["chains"]]
+    peaks = truth["chains"][0]["heat_peak"]
+    assert len(peaks) == 160
+    assert max(peaks) > 0.0  # the probes did heat (the figure is measured, not absent)
+    assert max(peaks) < 0.25, (max(peaks), report)
+
+
+@pytest.mark.slow  # about 80 s: N = 84 through the firmware in simavr
+def test_no_strap_heats_past_a_quarter_of_its_unlock_heat_through_the_firmware(tmp_path):
+    reason = firmware_build()
+    if reason:
+        pytest.skip(reason)
+    options = ("--particles", "84", "--speed", "max", "--seed", "2", "--firmware", str(ELF))
+    with virtual_chain(tmp_path, *options) as (pty, state_file), DeviceSession(pty) as session:
+        session.discover()
+        session.localize("group", force=True)
+        truth = read_state(state_file)
+        assert session.chains() == [c["roms"] for c in truth["chains"]]
+    peaks = truth["chains"][0]["heat_peak"]
+    assert len(peaks) == 84 and 0.0 < max(peaks) < 0.25, max(peaks)

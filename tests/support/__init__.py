@@ -1,0 +1,2 @@
+"""Helpers shared by the test folders, imported as ``support.<module>`` (tests/conftest.py
+puts tests/ on sys.path): the real models, built models, hostile inputs, the upload client."""
