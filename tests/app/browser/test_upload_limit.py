@@ -9,53 +9,15 @@ left the server 203 MB larger (peak 404 MB above its resident size).
 
 from __future__ import annotations
 
-import contextlib
 import os
-import time
 
 import numpy as np
 import trimesh
+from support.upload_client import reset_peak, rss_mb, wait_quiet
 
 from .helpers import canvas_image, open_app, scene_region, summary_text, upload
 
 LIMIT = 40_000_000
-
-
-def _rss_mb(pid: int) -> tuple[float, float]:
-    """(VmRSS, VmHWM) of process ``pid`` in MB: resident now, and its peak."""
-    fields = {}
-    with open(f"/proc/{pid}/status") as status:
-        for line in status:
-            key, _, value = line.partition(":")
-            if key in ("VmRSS", "VmHWM"):
-                fields[key] = int(value.split()[0]) / 1024
-    return fields["VmRSS"], fields["VmHWM"]
-
-
-def _reset_peak(pid: int) -> None:
-    """Set VmHWM back to VmRSS (Linux >= 4.0), so the peak measured is the upload's own."""
-    with contextlib.suppress(OSError), open(f"/proc/{pid}/clear_refs", "w") as refs:
-        refs.write("5")
-
-
-def _cpu_s(pid: int) -> float:
-    with open(f"/proc/{pid}/stat") as stat:
-        fields = stat.read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def _wait_idle(pid: int, timeout_s: float = 120.0) -> None:
-    """Until the server has used under 5 % of a core for two seconds running (the browser
-    keeps sending the refused file's parts, which the server reads and drops)."""
-    deadline = time.monotonic() + timeout_s
-    quiet = 0
-    while time.monotonic() < deadline:
-        before = _cpu_s(pid)
-        time.sleep(1.0)
-        quiet = quiet + 1 if _cpu_s(pid) - before < 0.05 else 0
-        if quiet >= 2:
-            return
-    raise AssertionError(f"the server was still busy after {timeout_s:.0f} s")
 
 
 def test_an_upload_over_the_model_limit_is_refused_while_it_arrives(server, page, tmp_path):
@@ -68,9 +30,9 @@ def test_an_upload_over_the_model_limit_is_refused_while_it_arrives(server, page
     with open(big, "wb") as out:
         for start in range(0, LIMIT + 1, len(block)):
             out.write(block[: min(len(block), LIMIT + 1 - start)])
-    _wait_idle(app.pid)
-    _reset_peak(app.pid)
-    rss_before, peak_before = _rss_mb(app.pid)
+    wait_quiet(app.pid, timeout_s=120.0)
+    reset_peak(app.pid)
+    rss_before, peak_before = rss_mb(app.pid)
 
     upload(page, "Upload model", big)
     note = page.get_by_text("Could not load big.stl")
@@ -78,8 +40,8 @@ def test_an_upload_over_the_model_limit_is_refused_while_it_arrives(server, page
     body = note.first.locator("xpath=..").inner_text()
     assert "big.stl is 40,000,001 bytes: over the limit of 40,000,000 bytes" in body
     assert "CHAINFOLD_MAX_MODEL_BYTES" in body
-    _wait_idle(app.pid)
-    rss_after, peak_after = _rss_mb(app.pid)
+    wait_quiet(app.pid, timeout_s=120.0)
+    rss_after, peak_after = rss_mb(app.pid)
 
     assert app.alive
     assert note.count() == 1  # one notification
