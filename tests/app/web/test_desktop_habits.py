@@ -4,9 +4,7 @@ the brush's ring and defaults, Help, and the change descriptions behind the labe
 import time
 
 import numpy as np
-import pytest
 
-from chainfold.app.web.app import WebApp
 from chainfold.app.web.design.describe import describe
 from chainfold.app.web.panels.edit import BRUSH_STRENGTH_MM, edits_text
 from chainfold.app.web.panels.help import help_markdown
@@ -16,13 +14,8 @@ from chainfold.planner.display.edits import BrushStroke, CurveOverride
 from chainfold.planner.files.models import example_names, read_example
 from chainfold.planner.plan_model import DisplaySettings
 
-
-@pytest.fixture(scope="module")
-def app():
-    app = WebApp(port=0, settings=DisplaySettings(chains=3, particles_per_chain=20, height=50.0))
-    assert app.wait_idle(60)
-    yield app
-    app.stop()
+#: The display of this module's app (the ``app`` fixture, conftest.py).
+APP_SETTINGS = DisplaySettings(chains=3, particles_per_chain=20, height=50.0)
 
 
 def _settle(app):

@@ -9,19 +9,8 @@ import time
 
 import pytest
 
-from chainfold.app.web.app import WebApp
 from chainfold.app.web.device.state import Control, Phase
 from chainfold.hardware.driver.job import JobState
-from chainfold.planner.plan_model import DisplaySettings
-
-
-@pytest.fixture(scope="module")
-def app():
-    # No model: every chain's curve is the straight wall line, planned in milliseconds.
-    app = WebApp(port=0, settings=DisplaySettings(chains=2, particles_per_chain=8, height=30.0))
-    assert app.wait_idle(60)
-    yield app
-    app.stop()
 
 
 @pytest.fixture

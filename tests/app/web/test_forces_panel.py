@@ -1,18 +1,11 @@
 """The Forces panel in a running app (no browser): chart and text follow the selection."""
 
 import numpy as np
-import pytest
 
-from chainfold.app.web.app import WebApp
 from chainfold.planner.plan_model import DisplaySettings
 
-
-@pytest.fixture(scope="module")
-def app():
-    web = WebApp(port=0, settings=DisplaySettings(chains=3, particles_per_chain=60, height=120))
-    assert web.wait_idle(60)
-    yield web
-    web.stop()
+#: The display of this module's app (the ``app`` fixture, conftest.py).
+APP_SETTINGS = DisplaySettings(chains=3, particles_per_chain=60, height=120)
 
 
 def wait_for_analysis(app, timeout=30.0):

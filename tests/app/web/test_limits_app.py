@@ -15,17 +15,7 @@ from types import SimpleNamespace
 import pytest
 from viser import UploadedFile
 
-from chainfold.app.web.app import WebApp
 from chainfold.planner.files.project import project_to_bytes
-from chainfold.planner.plan_model import DisplaySettings
-
-
-@pytest.fixture(scope="module")
-def app():
-    app = WebApp(port=0, settings=DisplaySettings(chains=2, particles_per_chain=8, height=30.0))
-    assert app.wait_idle(60)
-    yield app
-    app.stop()
 
 
 @pytest.fixture

@@ -6,19 +6,7 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-import pytest
 import trimesh
-
-from chainfold.app.web.app import WebApp
-from chainfold.planner.plan_model import DisplaySettings
-
-
-@pytest.fixture(scope="module")
-def app():
-    app = WebApp(port=0, settings=DisplaySettings(chains=2, particles_per_chain=8, height=30.0))
-    assert app.wait_idle(60)
-    yield app
-    app.stop()
 
 
 def _choose(handle, value) -> None:

@@ -21,9 +21,6 @@ from types import SimpleNamespace
 import pytest
 from viser import UploadedFile
 
-from chainfold.app.web.app import WebApp
-from chainfold.planner.plan_model import DisplaySettings
-
 pytestmark = pytest.mark.slow  # seconds of parsing, on purpose
 
 #: The other browser: GET the page until told to stop; prints its count of requests and
@@ -42,14 +39,6 @@ print(len(waits), max(waits), sorted(waits)[len(waits) // 2])
 
 #: The longest a page request may wait while a file is read (the server answers in ms).
 MAX_WAIT_S = 1.0
-
-
-@pytest.fixture(scope="module")
-def app():
-    app = WebApp(port=0, settings=DisplaySettings(chains=2, particles_per_chain=8, height=30.0))
-    assert app.wait_idle(60)
-    yield app
-    app.stop()
 
 
 def _big_project() -> bytes:

@@ -6,9 +6,6 @@ from __future__ import annotations
 
 import threading
 
-import pytest
-
-from chainfold.app.web.app import WebApp
 from chainfold.planner.plan_model import DisplaySettings
 
 
@@ -19,12 +16,8 @@ class _Client:
         return None
 
 
-@pytest.fixture(scope="module")
-def app():
-    app = WebApp(port=0, settings=DisplaySettings(chains=3, particles_per_chain=20, height=50.0))
-    assert app.wait_idle(60)
-    yield app
-    app.stop()
+#: The display of this module's app (the ``app`` fixture, conftest.py).
+APP_SETTINGS = DisplaySettings(chains=3, particles_per_chain=20, height=50.0)
 
 
 def test_two_fields_changed_at_once_both_count(app):
