@@ -19,7 +19,11 @@ is a text field read on the server instead:
   inputs, so two people typing in one field at once typed into each other's text);
   every client is shown the committed value (``show``), and a client that connects
   later gets that value, never a half-typed text. ``show`` defers while a text is
-  waiting to be committed, so nobody's typing is overwritten mid-word.
+  waiting to be committed, so nobody's typing is overwritten mid-word, and sends
+  nothing when every client was shown that number already: a plan published while
+  someone types (their keystroke still on its way to the server, which cannot know of
+  it) leaves their text alone. A commit always sends, since the client that typed
+  holds a text no other client has.
 
 Range checks of the design (``DisplaySettings``, planner/ranges.py) stay with the panel
 that applies the number: the field only reads it. docs/app.md "Number fields".
@@ -151,7 +155,8 @@ class NumberField:
         self._notify = notify
         self._settle_s = settle_s
         self._value = self._coerce(value)
-        self._lock = threading.Lock()  # the value and the pending text
+        self._sent = self._value  # the number every client was shown last
+        self._lock = threading.Lock()  # the value, the pending text and the sent number
         self._commit_lock = threading.Lock()  # one commit at a time
         self._pending: tuple[int, str, viser.ClientHandle | None, int | None] | None = None
         self._seq = 0
@@ -180,12 +185,13 @@ class NumberField:
 
     def show(self, value: float) -> None:
         """Make ``value`` the field's number and show it to every client (after the text
-        being typed is committed, when there is one)."""
+        being typed is committed, when there is one; not again when they were shown it)."""
         with self._lock:
             self._value = self._coerce(value)
             if self._pending is not None:
                 return  # its commit shows the value then
-            self._send_locked()
+            if self._value != self._sent:
+                self._send_locked()
 
     # -- typing and committing ------------------------------------------------------
     async def _typed(self, event: viser.GuiEvent) -> None:
@@ -243,6 +249,7 @@ class NumberField:
 
     def _send_locked(self) -> None:
         show(self.handle, format_number(self._value))
+        self._sent = self._value
 
 
 def add_number_field(ctx: AppContext, label: str, value: float, **options) -> NumberField:

@@ -158,10 +158,14 @@ class DisplayPanel:
         self.show_design()
 
     def _result_shown(self, result: PlanResult) -> None:
-        """A plan of the current design is on screen: every client's fields show its design."""
+        """A plan of the current design is on screen: every client's fields show its design.
+
+        Only what differs is sent: a plan lands while someone types or picks, and their
+        text or pick may still be on its way to the server; the same value sent again
+        would put the old one back under their cursor."""
         design = self.ctx.session.design
         if result.design is design or result.design == design:
-            self.show_design()
+            self.show_design(resend=False)
 
     def _confirm(self, client: viser.ClientHandle, caution: str, update, key) -> None:
         """Ask before settings that make a slow re-plan (guidance.slow_settings_caution).
@@ -196,12 +200,14 @@ class DisplayPanel:
             modal.close()
             self.show_design()
 
-    def show_design(self, design: Design | None = None) -> None:
+    def show_design(self, design: Design | None = None, resend: bool = True) -> None:
         """Every client's fields show the session's current design.
 
         ``design`` (what a listener was handed) is not used: a snapshot may be older than
         the design by the time it is shown; the current one is read under the lock, so the
-        last show always shows the last design."""
+        last show always shows the last design. ``resend``: send Fill even when the server
+        holds its value already (after a change: another client may show another; a
+        number field sends what it has not shown, number_field)."""
         with self._show_lock:
             current = self.ctx.session.design
             s = current.settings
@@ -216,4 +222,5 @@ class DisplayPanel:
             }
             for name, field in self._numbers().items():
                 field.show(values[name])
-            show(self.fill, current.fill)
+            if resend or self.fill.value != current.fill:
+                show(self.fill, current.fill)

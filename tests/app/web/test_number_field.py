@@ -185,6 +185,17 @@ def test_showing_waits_for_the_text_being_typed(server):
     assert field.handle.value == "25" and field.value == 25.0
 
 
+def test_a_number_every_client_was_shown_is_not_sent_again(server):
+    """A plan published while someone types shows the fields again: their keystroke, which
+    viser holds but the field has not handled yet (still on its way), is left alone."""
+    field = _field(server, [])
+    field.handle._impl.value = "1"  # what viser does first when a keystroke arrives
+    field.show(300.0)  # the number every client was shown: nothing is sent
+    assert field.handle.value == "1"
+    field.show(250.0)  # a new number is
+    assert field.handle.value == "250" and field.value == 250.0
+
+
 def test_keystrokes_are_not_echoed_to_other_clients_and_commits_run_one_at_a_time(server):
     field = _field(server, [])
     assert field.handle._impl.sync_cb is None
