@@ -19,6 +19,7 @@ import shapely
 from chainfold.planner import ranges
 from chainfold.planner import tolerances as tol
 from chainfold.planner.display.chain_memo import ChainMemo
+from chainfold.planner.display.slicing import box_bounds
 from chainfold.planner.errors import InputError
 from chainfold.planner.files.formats import UP_STATED
 from chainfold.planner.plan_model import DisplaySettings
@@ -234,7 +235,7 @@ def placement_frame(mesh, placement: Placement) -> PlacementFrame:
     matrix = np.diag([1.0, placement.depth_scale, 1.0, 1.0]) @ rotation
     matrix = matrix @ np.diag([unit_scale, unit_scale, unit_scale, 1.0])
     turned = transform_vertices(vertices, matrix)
-    return PlacementFrame(matrix, turned.min(axis=0), turned.max(axis=0))
+    return PlacementFrame(matrix, *box_bounds(turned))  # turned.min/max(axis=0), faster
 
 
 def placement_transform(

@@ -18,7 +18,7 @@ from chainfold.planner import limits
 from chainfold.planner.errors import InputError
 from chainfold.planner.tolerances import SECTION_ON_PLANE
 
-__all__ = ["bounding_diagonal", "section_segments"]
+__all__ = ["bounding_diagonal", "box_bounds", "section_segments"]
 
 # The three edges of a face as pairs of corner indices.
 _EDGES = np.array([[0, 1], [1, 2], [2, 0]])
@@ -78,17 +78,8 @@ def section_segments(vertices, faces, xs, size: float | None = None) -> list[np.
     signs[dots < -eps] = -1
     signs[dots > eps] = 1
 
-    points, valid = _candidate_points(corner_xyz[:, :, 1:], dots, signs)
-    zeros = signs == 0
-    n_zero = zeros.sum(axis=1)
-    off_sign = np.where(zeros, 0, signs).sum(axis=1)  # sign of the third vertex when two are 0
-    keep = (valid.sum(axis=1) == 2) & ~((n_zero == 2) & (off_sign < 0))
-
-    # first two valid candidates of every kept pair, in candidate order
-    pick = np.argsort(~valid[keep], axis=1, kind="stable")[:, :2]
-    kept_points = points[keep]
-    segments = np.take_along_axis(kept_points, pick[:, :, None], axis=1)  # (s, 2, 2)
-    segment_planes = plane_ids[keep]
+    segments, kept = _segments(corner_xyz[:, :, 1:], dots, signs)
+    segment_planes = plane_ids[kept]
 
     by_plane = np.argsort(segment_planes, kind="stable")
     bounds = np.searchsorted(segment_planes[by_plane], np.arange(len(xs) + 1))
@@ -117,16 +108,20 @@ def _spanned_pairs(x: np.ndarray, faces: np.ndarray, sorted_xs: np.ndarray, eps:
         low = np.minimum(np.minimum(face_x[:, 0], face_x[:, 1]), face_x[:, 2])
         high = np.maximum(np.maximum(face_x[:, 0], face_x[:, 1]), face_x[:, 2])
         first = np.searchsorted(sorted_xs, low - eps, side="left")
-        count = np.searchsorted(sorted_xs, high + eps, side="right") - first
-        hit = np.nonzero(count > 0)[0]
-        count = count[hit]
+        # a face spans a plane when the first plane at or past its low end is within its
+        # high end; the planes it spans are counted for those faces only
+        reach = high + eps
+        hit = np.flatnonzero(sorted_xs[np.minimum(first, len(sorted_xs) - 1)] <= reach)
+        hit = hit[first[hit] < len(sorted_xs)]
+        first = first[hit]
+        count = np.searchsorted(sorted_xs, reach[hit], side="right") - first
         # about 250 bytes each later: counted before any is made (docs/limits.md)
         pairs += int(count.sum())
         limits.SECTION_PAIRS.check(pairs, "slicing the model", verb="makes")
         face_ids = np.repeat(hit, count)
         # plane rank = first plane of the face + position within the face's run
         run_start = np.repeat(np.cumsum(count) - count, count)
-        plane_parts.append(np.repeat(first[hit], count) + (np.arange(len(face_ids)) - run_start))
+        plane_parts.append(np.repeat(first, count) + (np.arange(len(face_ids)) - run_start))
         face_parts.append(face_ids + start)
     return np.concatenate(face_parts), np.concatenate(plane_parts)
 
@@ -134,45 +129,70 @@ def _spanned_pairs(x: np.ndarray, faces: np.ndarray, sorted_xs: np.ndarray, eps:
 def bounding_diagonal(vertices) -> float:
     """Length of the bounding box diagonal of (n, 3) points (0 for none): a model's size.
 
-    The same number as ``np.linalg.norm(np.ptp(vertices, axis=0))``, found by
-    reducing whole rows in blocks of 1024 (a reduction over a length-3 axis, as
-    ``ptp(axis=0)`` does, is several times slower on a million points).
+    The same number as ``np.linalg.norm(np.ptp(vertices, axis=0))`` (``box_bounds``).
     """
-    vertices = np.ascontiguousarray(vertices, dtype=np.float64).reshape(-1, 3)
+    vertices = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
     if len(vertices) == 0:
         return 0.0
-    flat, width = vertices.reshape(-1), 3 * 1024
+    low, high = box_bounds(vertices)
+    return float(np.linalg.norm(high - low))
+
+
+def box_bounds(points) -> tuple[np.ndarray, np.ndarray]:
+    """((3,), (3,)) float: the least and greatest coordinates of (n, 3) points, n >= 1.
+
+    The numbers of ``points.min(axis=0)`` and ``points.max(axis=0)`` (up to the sign of a
+    zero), found by reducing whole rows in blocks of 1024 points: a reduction over a
+    length-3 axis, as ``min(axis=0)`` does, is many times slower on a large model (20
+    times on 50k points), and the app re-places its model on every display change.
+    """
+    points = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3)
+    if len(points) == 0:
+        raise ValueError("the bounds of no points")
+    flat, width = points.reshape(-1), 3 * 1024
     head = len(flat) - len(flat) % width
-    rows = [vertices[head // 3 :]]
+    tail = points[head // 3 :]
+    lows, highs = [tail], [tail]
     if head:
         blocks = flat[:head].reshape(-1, width)
-        rows += [blocks.min(axis=0).reshape(-1, 3), blocks.max(axis=0).reshape(-1, 3)]
-    rows = np.concatenate(rows)
-    return float(np.linalg.norm(rows.max(axis=0) - rows.min(axis=0)))
+        lows.append(blocks.min(axis=0).reshape(-1, 3))
+        highs.append(blocks.max(axis=0).reshape(-1, 3))
+    return np.concatenate(lows).min(axis=0), np.concatenate(highs).max(axis=0)
 
 
-def _candidate_points(corner_yz, dots, signs):
-    """Six candidate section points per pair: three edge crossings, then three vertices.
+def _segments(corner_yz, dots, signs):
+    """The segment of every pair that gives one: ((s, 2, 2) float, (s,) the pairs' indices).
 
     corner_yz : (p, 3, 2) the corners' (u, v); dots, signs : (p, 3) their signed
-    distances to the plane and the signs of those. Edge k runs from corner k to
-    corner k + 1 (mod 3). Returns (p, 6, 2) float points in (u, v) and a (p, 6)
-    bool mask of the real ones.
+    distances to the plane and the signs of those. A pair has six candidate points: the
+    crossings of its three edges (edge k runs from corner k to corner k + 1, mod 3), then
+    its three corners on the plane. A pair gives a segment when exactly two candidates
+    are real, unless they are an edge on the plane whose third corner is on the - side;
+    the segment joins the two in candidate order. Only those points are computed: an
+    edge's crossing is interpolated from its end on the - side, which both faces of an
+    edge (and every copy of its ends) agree on, so their crossing points are bit-identical.
     """
-    ends = _EDGES[:, 1]  # the second corner of each edge; the first is the edge's own index
-    da, db = dots, dots[:, ends]
-    crossing = (signs * signs[:, ends]) < 0
-    # interpolate from the end on the - side, which both faces of an edge (and every
-    # copy of its ends) agree on, so their crossing points are bit-identical
-    swap = da > db
-    yz_a, yz_b = corner_yz, corner_yz[:, ends]
-    lo = np.where(swap[..., None], yz_b, yz_a)
-    hi = np.where(swap[..., None], yz_a, yz_b)
-    d_lo = np.where(swap, db, da)
-    d_hi = np.where(swap, da, db)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(crossing, d_lo / (d_lo - d_hi), 0.0)
-    edge_points = lo + t[..., None] * (hi - lo)  # (p, 3, 2)
-    points = np.concatenate([edge_points, corner_yz], axis=1)
-    valid = np.concatenate([crossing, signs == 0], axis=1)
-    return points, valid
+    # by columns: a reduction over a length-3 axis is slow
+    s0, s1, s2 = signs[:, 0], signs[:, 1], signs[:, 2]
+    valid = np.stack([s0 * s1 < 0, s1 * s2 < 0, s2 * s0 < 0, s0 == 0, s1 == 0, s2 == 0], axis=1)
+    count = valid.view(np.int8)  # (p, 6) 0 / 1
+    real = count[:, 0] + count[:, 1] + count[:, 2] + count[:, 3] + count[:, 4] + count[:, 5]
+    # an edge on the plane whose third corner is on the - side (the others add 0)
+    edge_below = (count[:, 3] + count[:, 4] + count[:, 5] == 2) & (s0 + s1 + s2 < 0)
+    kept = np.flatnonzero((real == 2) & ~edge_below)
+    rows, candidate = np.nonzero(valid[kept])  # two per kept pair, in candidate order
+    # candidate c < 3: edge c, from corner c to corner c + 1 (mod 3); else corner c - 3
+    corner = 3 * kept[rows] + np.where(candidate < 3, candidate, candidate - 3)
+    flat_yz, flat_d = corner_yz.reshape(-1, 2), dots.reshape(-1)  # by 3 pair + corner
+    points = flat_yz[corner]  # (2 s, 2): a corner on the plane is its own point
+    edge = np.flatnonzero(candidate < 3)
+    a = corner[edge]
+    b = a - a % 3 + _EDGES[:, 1][a % 3]
+    # interpolate from the end on the - side (the lower signed distance)
+    swap = flat_d[a] > flat_d[b]
+    low, high = np.where(swap, b, a), np.where(swap, a, b)
+    d_lo, d_hi = flat_d[low], flat_d[high]
+    lo = flat_yz[low]
+    t = d_lo / (d_lo - d_hi)
+    points[edge] = lo + t[:, None] * (flat_yz[high] - lo)
+    return points.reshape(-1, 2, 2), kept

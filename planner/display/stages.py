@@ -59,6 +59,7 @@ from chainfold.planner.display.regions import FillMode
 from chainfold.planner.display.relief import plan_relief, relief_warning
 from chainfold.planner.display.sections import chain_curves, iter_chain_curves, wall_curves
 from chainfold.planner.display.silhouette import outline, raised, raised_frame
+from chainfold.planner.display.slicing import box_bounds
 from chainfold.planner.errors import InputError
 from chainfold.planner.files.meshes import LoadedMesh
 from chainfold.planner.plan_model import DisplayPlan, DisplaySettings, SourceInfo
@@ -116,8 +117,10 @@ class PlacedModel:
         the app re-plans one placed model many times)."""
         if self.model_mm is not None:
             return self.model_mm
-        extent = np.ptp(self.vertices, axis=0) if len(self.vertices) else np.zeros(3)
-        return tuple(float(v) for v in extent)
+        if not len(self.vertices):
+            return (0.0, 0.0, 0.0)
+        low, high = box_bounds(self.vertices)  # np.ptp(axis=0)'s numbers, many times faster
+        return tuple(float(v) for v in high - low)
 
 
 def place_model(
