@@ -1,4 +1,4 @@
-"""Fixtures of the hardware tests: which controller serves the virtual chain.
+"""Fixtures of the hardware tests: which controller serves the virtual chain, the firmware.
 
 ``controller`` runs a test once against the Python virtual controller and once
 against the reference firmware in simavr (``virtual-chain --firmware``); the
@@ -9,7 +9,7 @@ AVR toolchain or simavr is absent (``python3 dev.py test`` as root installs them
 from __future__ import annotations
 
 import pytest
-from support.firmware import ELF, firmware_build
+from support.firmware import firmware_elf
 
 
 @pytest.fixture(params=["python", "firmware"])
@@ -17,7 +17,10 @@ def controller(request) -> tuple[str, ...]:
     """Extra ``chainfold virtual-chain`` options selecting the controller."""
     if request.param == "python":
         return ()
-    reason = firmware_build()
-    if reason:
-        pytest.skip(reason)
-    return ("--firmware", str(ELF))
+    return ("--firmware", str(firmware_elf()))
+
+
+@pytest.fixture
+def elf() -> str:
+    """The reference firmware's ELF path (built once), or a skip saying why it cannot be."""
+    return str(firmware_elf())

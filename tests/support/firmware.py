@@ -35,3 +35,11 @@ def firmware_build() -> str | None:
     if result.returncode != 0:
         pytest.fail(f"make -C hardware/firmware failed:\n{result.stdout}\n{result.stderr}")
     return None
+
+
+def firmware_elf() -> Path:
+    """The reference firmware's ELF, built if need be; a skip saying why where it cannot be."""
+    reason = firmware_build()
+    if reason:
+        pytest.skip(reason)
+    return ELF

@@ -6,7 +6,7 @@ order and heat), never by the driver's report."""
 import json
 
 import pytest
-from support.firmware import ELF, firmware_build
+from support.firmware import firmware_elf
 from support.hw_helpers import device, read_state, virtual_chain
 
 from chainfold.hardware.driver.localize import ChainBroken
@@ -104,10 +104,8 @@ def test_no_strap_heats_past_a_quarter_of_its_unlock_heat_at_n_160(tmp_path, met
 
 @pytest.mark.slow  # about 80 s: N = 84 through the firmware in simavr
 def test_no_strap_heats_past_a_quarter_of_its_unlock_heat_through_the_firmware(tmp_path):
-    reason = firmware_build()
-    if reason:
-        pytest.skip(reason)
-    options = ("--particles", "84", "--speed", "max", "--seed", "2", "--firmware", str(ELF))
+    elf = str(firmware_elf())
+    options = ("--particles", "84", "--speed", "max", "--seed", "2", "--firmware", elf)
     with virtual_chain(tmp_path, *options) as (pty, state_file), DeviceSession(pty) as session:
         session.discover()
         session.localize("group", force=True)

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import pytest
 import serial
-from support.firmware import ELF, firmware_build
+from support.firmware import firmware_elf
 from support.hw_helpers import RawLink, virtual_chain
 
 from chainfold.hardware.framing import KEEPALIVE, encode_command
@@ -155,11 +155,9 @@ def transcript(tmp_path, *options: str) -> list[tuple]:
 
 @pytest.fixture(scope="module")
 def transcripts(tmp_path_factory) -> tuple[list, list]:
-    reason = firmware_build()
-    if reason:
-        pytest.skip(reason)
+    elf = str(firmware_elf())
     tmp = tmp_path_factory.mktemp("parity")
-    return transcript(tmp), transcript(tmp, "--firmware", str(ELF))
+    return transcript(tmp), transcript(tmp, "--firmware", elf)
 
 
 def test_firmware_replies_as_the_python_controller(transcripts):

@@ -11,22 +11,12 @@ never from the driver.
 import json
 import subprocess
 
-import pytest
 import serial
-from support.firmware import ELF, firmware_build
 from support.hw_helpers import CLI, RawLink, device, read_state, virtual_chain, write_fold_plan
 
 from chainfold.hardware.ds2413 import Latch, write_bytes
 
 SKIP_ROM = 0xCC
-
-
-@pytest.fixture
-def elf():
-    reason = firmware_build()
-    if reason:
-        pytest.skip(reason)
-    return str(ELF)
 
 
 def test_four_chains_are_found_localized_and_folded(tmp_path, elf):

@@ -18,7 +18,6 @@ import subprocess
 import time
 
 import pytest
-from support.firmware import ELF, firmware_build
 from support.hw_helpers import CLI, device, read_state, virtual_chain, write_fold_plan
 
 pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGTERM"), reason="needs POSIX signals")
@@ -26,14 +25,6 @@ pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGTERM"), reason="needs PO
 #: Two chains of five, left and right folds on both, the last particle spare.
 FOLDS = ["RLLRS", "LRRLS"]
 FAST = ("--chains", "2", "--particles", "5", "--speed", "max")
-
-
-@pytest.fixture
-def elf() -> str:
-    reason = firmware_build()
-    if reason:
-        pytest.skip(reason)
-    return str(ELF)
 
 
 def particles(truth: dict) -> list[str]:

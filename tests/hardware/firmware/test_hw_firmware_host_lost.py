@@ -17,7 +17,6 @@ import time
 
 import pytest
 import serial
-from support.firmware import ELF, firmware_build
 from support.hw_helpers import RawLink, device, read_state, virtual_chain, write_fold_plan
 from test_hw_firmware_e2e import FOLDS, _start_fold, _wait_for, particles, safe
 
@@ -25,14 +24,6 @@ pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="needs PO
 
 #: Real time: the keep-alives (every 0.5 s real) must carry every long command.
 OPTIONS = ("--chains", "2", "--particles", "5", "--speed", "1")
-
-
-@pytest.fixture
-def elf() -> str:
-    reason = firmware_build()
-    if reason:
-        pytest.skip(reason)
-    return str(ELF)
 
 
 def _holds_for(state, condition, seconds: float) -> bool:

@@ -11,7 +11,7 @@ import time
 
 import pytest
 import serial
-from support.firmware import ELF, firmware_build
+from support.firmware import firmware_elf
 from support.hw_helpers import RawLink, read_state, virtual_chain
 
 from chainfold.hardware.ds2413 import Latch, write_bytes
@@ -27,13 +27,11 @@ SKIP_ROM = 0xCC
 @pytest.fixture(scope="module")
 def board(tmp_path_factory):
     """One co-simulated controller with 2 chains of 3 particles: (Link, state file)."""
-    reason = firmware_build()
-    if reason:
-        pytest.skip(reason)
+    elf = str(firmware_elf())
     tmp = tmp_path_factory.mktemp("firmware")
     with (
         virtual_chain(
-            tmp, "--firmware", str(ELF), "--chains", "2", "--particles", "3", "--speed", "max"
+            tmp, "--firmware", elf, "--chains", "2", "--particles", "3", "--speed", "max"
         ) as (pty, state),
         serial.Serial(pty, 115200, timeout=0.02) as port,
     ):
@@ -207,10 +205,7 @@ def test_a_quiet_host_stops_a_running_motor_within_a_second(tmp_path):
     """Every left strap unlocked (a Skip-ROM PIO write, a power phase past t_SMA), then a
     slow fold that would take about 2 s: the host says nothing more, the firmware stops
     the motor about 1 s after the host's last byte and ends the fold "host silent"."""
-    reason = firmware_build()
-    if reason:
-        pytest.skip(reason)
-    options = ("--firmware", str(ELF), "--particles", "3", "--speed", "max")
+    options = ("--firmware", str(firmware_elf()), "--particles", "3", "--speed", "max")
     with (
         virtual_chain(tmp_path, *options) as (pty, state),
         serial.Serial(pty, 115200, timeout=0.02) as port,
