@@ -1,25 +1,13 @@
-"""The Examples in the core's docstrings run, so they stay true."""
+"""The Examples in the planner's docstrings run, so they stay true."""
 
 from __future__ import annotations
 
-import doctest
-import importlib
-import pkgutil
-
 import pytest
+from support.doctests import check_examples, module_names
 
-import chainfold.hardware
 import chainfold.planner
 
 
-def _modules():
-    for package in (chainfold.planner, chainfold.hardware):
-        for info in pkgutil.walk_packages(package.__path__, package.__name__ + "."):
-            yield info.name
-
-
-@pytest.mark.parametrize("name", sorted(_modules()))
+@pytest.mark.parametrize("name", module_names(chainfold.planner))
 def test_docstring_examples(name):
-    module = importlib.import_module(name)
-    result = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
-    assert result.failed == 0, f"{result.failed} docstring example(s) of {name} failed"
+    check_examples(name)

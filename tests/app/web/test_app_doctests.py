@@ -2,22 +2,12 @@
 
 from __future__ import annotations
 
-import doctest
-import importlib
-import pkgutil
-
 import pytest
+from support.doctests import check_examples, module_names
 
 import chainfold.app.web
 
 
-def _modules():
-    for info in pkgutil.walk_packages(chainfold.app.web.__path__, "chainfold.app.web."):
-        yield info.name
-
-
-@pytest.mark.parametrize("name", sorted(_modules()))
+@pytest.mark.parametrize("name", module_names(chainfold.app.web))
 def test_docstring_examples(name):
-    module = importlib.import_module(name)
-    result = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
-    assert result.failed == 0, f"{result.failed} docstring example(s) of {name} failed"
+    check_examples(name)
