@@ -16,22 +16,7 @@ from chainfold.planner.display.placement import Placement
 from chainfold.planner.files.models import example_names, read_example
 from chainfold.planner.plan_model import DisplaySettings
 
-
-def _ndc(pose, points, fov, aspect):
-    """Project (n, 3) points with a pinhole camera at ``pose``: (n, 2) NDC x, y."""
-    position, target = np.array(pose.position), np.array(pose.look_at)
-    forward = (target - position) / np.linalg.norm(target - position)
-    right = np.cross(forward, pose.up)
-    right /= np.linalg.norm(right)
-    up = np.cross(right, forward)
-    rel = points - position
-    depth = rel @ forward
-    tan_v = np.tan(fov / 2)
-    return np.stack([rel @ right / (depth * tan_v * aspect), rel @ up / (depth * tan_v)], axis=1)
-
-
-def _corners(lo, hi):
-    return np.array([[(lo, hi)[i >> k & 1][k] for k in range(3)] for i in range(8)], float)
+from .pinhole import box_corners, pinhole
 
 
 @given(
@@ -46,7 +31,7 @@ def test_the_box_is_whole_large_and_left_of_the_panel(lo, size, view, aspect, sh
     hi = lo + np.array(size)
     fov = np.deg2rad(50)
     pose = frame(lo, hi, view, fov, aspect, share)
-    xy = _ndc(pose, _corners(lo, hi), fov, aspect)
+    xy = pinhole(pose, box_corners(lo, hi), fov, aspect)
     right_edge = 1 - 2 * share  # the panel covers NDC x beyond this
     assert np.all(xy[:, 0] >= -1 - 1e-6) and np.all(xy[:, 0] <= right_edge + 1e-6)
     assert np.all(np.abs(xy[:, 1]) <= 1 + 1e-6)
@@ -58,7 +43,7 @@ def test_the_box_is_whole_large_and_left_of_the_panel(lo, size, view, aspect, sh
 def test_front_looks_straight_at_the_wall_with_x_to_the_left():
     pose = frame((-100, 0, -200), (100, 20, 0), View.FRONT, aspect=1.0)
     assert pose.position[1] > 0 and pose.position[0] == pytest.approx(pose.look_at[0])
-    xy = _ndc(pose, np.array([[100.0, 0, -100], [-100.0, 0, -100]]), np.deg2rad(50), 1.0)
+    xy = pinhole(pose, np.array([[100.0, 0, -100], [-100.0, 0, -100]]), np.deg2rad(50), 1.0)
     assert xy[0, 0] < xy[1, 0]  # +X is on the viewer's left
 
 
@@ -132,7 +117,7 @@ def test_framing_the_drawn_corners_keeps_them_in_view_and_fills_more(building_pl
     fov, aspect, share = np.deg2rad(75), 1400 / 900, 400 / 1400
     tight = frame(lo, hi, View.FIT, fov, aspect, share, points)
     loose = frame(lo, hi, View.FIT, fov, aspect, share)
-    xy = _ndc(tight, points, fov, aspect)
+    xy = pinhole(tight, points, fov, aspect)
     assert np.all(xy[:, 0] >= -1 - 1e-6) and np.all(xy[:, 0] <= 1 - 2 * share + 1e-6)
     assert np.all(np.abs(xy[:, 1]) <= 1 + 1e-6)
     # Closer: the drawn corners, not the box's empty far corners, decide the distance.

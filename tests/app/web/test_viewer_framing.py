@@ -23,27 +23,10 @@ from chainfold.app.web.scene.camera import (
 )
 from chainfold.planner.plan_model import DisplaySettings
 
+from .pinhole import box_corners, pinhole
 from .synthetic import synthetic_plan
 
 ASPECT, SHARE = 1400 / 900, 400 / 1400
-
-
-def _pinhole(pose, points, fov, aspect):
-    """(n, 2) NDC of (n, 3) points: an independent pinhole camera at ``pose``."""
-    eye, target = np.array(pose.position), np.array(pose.look_at)
-    f = (target - eye) / np.linalg.norm(target - eye)
-    r = np.cross(f, pose.up)
-    r /= np.linalg.norm(r)
-    u = np.cross(r, f)
-    rel = np.asarray(points, float) - eye
-    z = rel @ f
-    assert np.all(z > 0), "a point is behind the camera"
-    t = np.tan(fov / 2)
-    return np.stack([rel @ r / (z * t * aspect), rel @ u / (z * t)], axis=1)
-
-
-def _corners(lo, hi):
-    return np.array([[(lo, hi)[i >> k & 1][k] for k in range(3)] for i in range(8)], float)
 
 
 def _relief_plan(depth: float = 120.0):
@@ -68,7 +51,7 @@ def test_front_and_viewer_hold_a_display_box_whole_and_large(xy, size, view, asp
     hi = lo + np.array([size[0], size[1], size[2]])
     fov = VIEW_FOV[view]
     pose = frame(lo, hi, view, fov, aspect, share)
-    ndc = _pinhole(pose, _corners(lo, hi), fov, aspect)
+    ndc = pinhole(pose, box_corners(lo, hi), fov, aspect)
     assert np.all(ndc[:, 0] >= -1) and np.all(ndc[:, 0] <= 1 - 2 * share)  # left of the panel
     assert np.all(np.abs(ndc[:, 1]) <= 1)
     # the margin: within FILL of the free area's half-size, and touching it (as large as fits)
@@ -80,7 +63,7 @@ def test_project_agrees_with_an_independent_pinhole():
     plan, points = _relief_plan()
     pose = frame(points.min(0), points.max(0), View.FIT, np.deg2rad(75), ASPECT, SHARE, points)
     ndc, depth = project(points, pose, np.deg2rad(75), ASPECT)
-    assert np.allclose(ndc, _pinhole(pose, points, np.deg2rad(75), ASPECT)) and np.all(depth > 0)
+    assert np.allclose(ndc, pinhole(pose, points, np.deg2rad(75), ASPECT)) and np.all(depth > 0)
 
 
 def test_front_never_draws_relief_above_the_rail():
@@ -94,9 +77,9 @@ def test_front_never_draws_relief_above_the_rail():
     assert particles[:, 2].max() <= 1e-9 and particles[:, 1].max() > 100  # relief at the rail
     xs = np.linspace(lo[0], hi[0], 9)
     rail = np.array([[x, y, 0.0] for x in xs for y in (0.0, 60.0, 200.0)])
-    rail_y = _pinhole(pose, rail, fov, ASPECT)[:, 1]
+    rail_y = pinhole(pose, rail, fov, ASPECT)[:, 1]
     assert np.ptp(rail_y) < 1e-9  # the rail's plane is one line of the image: the horizon
-    assert _pinhole(pose, particles, fov, ASPECT)[:, 1].max() <= rail_y.min() + 1e-9
+    assert pinhole(pose, particles, fov, ASPECT)[:, 1].max() <= rail_y.min() + 1e-9
 
 
 def test_an_eye_below_the_rail_drew_the_relief_above_it():
@@ -107,7 +90,7 @@ def test_an_eye_below_the_rail_drew_the_relief_above_it():
     pose = frame(points.min(0), points.max(0), View.VIEWER, fov, ASPECT, SHARE, points)
     top = np.array([[0.0, 120.0 + plan.display.start_point[0], 0.0]])  # relief at the rail
     rail = np.array([[0.0, 0.0, 0.0]])
-    lift_px = (_pinhole(pose, top, fov, ASPECT) - _pinhole(pose, rail, fov, ASPECT))[0, 1] * 450
+    lift_px = (pinhole(pose, top, fov, ASPECT) - pinhole(pose, rail, fov, ASPECT))[0, 1] * 450
     assert lift_px > 10
 
 
@@ -121,7 +104,7 @@ def test_the_viewer_is_orthographic_within_a_pixel():
     # the same point on the wall and 120 mm out of it land within a pixel of each other
     wall = np.array([[x, 0.0, z] for x in (lo[0], hi[0]) for z in (lo[2], hi[2])])
     out = wall + (0.0, 120.0, 0.0)
-    shift = (_pinhole(pose, out, fov, ASPECT) - _pinhole(pose, wall, fov, ASPECT)) * 450
+    shift = (pinhole(pose, out, fov, ASPECT) - pinhole(pose, wall, fov, ASPECT)) * 450
     assert np.abs(shift).max() < 1.0
 
 
@@ -131,7 +114,7 @@ def test_front_keeps_verticals_near_parallel():
     fov = VIEW_FOV[View.FRONT]
     pose = frame(lo, hi, View.FRONT, fov, ASPECT, SHARE, points)
     edges = np.array([[lo[0], 0, hi[2]], [hi[0], 0, hi[2]], [lo[0], 0, lo[2]], [hi[0], 0, lo[2]]])
-    ndc = _pinhole(pose, edges, fov, ASPECT)
+    ndc = pinhole(pose, edges, fov, ASPECT)
     top, bottom = abs(ndc[1, 0] - ndc[0, 0]), abs(ndc[3, 0] - ndc[2, 0])
     assert 1.0 <= top / bottom < 1.05  # the wall's bottom edge at most 5 % shorter
 
