@@ -327,8 +327,11 @@ def _outside(cells, lattice: Lattice, region) -> float:
     """The largest distance of a cell's centroid outside ``region`` (0 when all are in).
 
     A point outside a polygon is as far from it as from the nearest segment of its
-    rings, so the distances are the nearest segments' (a tree of the segments), the
-    same numbers as the distances to the polygon without testing every segment."""
+    rings, and its distance to a run of consecutive segments is the least of its
+    distances to them (GEOS measures a line segment by segment): so the distances to the
+    nearest of the rings' runs of _RUN segments (a tree of the runs) are the same numbers
+    as the distances to the polygon, without testing every segment, and with a sixteenth
+    of the geometries a tree of single segments makes."""
     if len(cells) == 0:
         return 0.0
     corners = lattice.cell_vertices(cells)
@@ -337,13 +340,31 @@ def _outside(cells, lattice: Lattice, region) -> float:
     out = ~shapely.contains_xy(region, centroids[:, 0], centroids[:, 1])
     if not out.any():
         return 0.0
-    coords, ring = shapely.get_coordinates(shapely.get_rings(region), return_index=True)
-    same = ring[1:] == ring[:-1]
-    segments = shapely.linestrings(np.stack([coords[:-1][same], coords[1:][same]], axis=1))
-    nearest = shapely.STRtree(segments).query_nearest(
+    runs = _segment_runs(shapely.get_rings(region))
+    nearest = shapely.STRtree(runs).query_nearest(
         shapely.points(centroids[out]), return_distance=True, all_matches=False
     )[1]
     return float(np.max(nearest))
+
+
+#: Segments per run of ``_segment_runs``.
+_RUN = 16
+
+
+def _segment_runs(rings) -> np.ndarray:
+    """(r,) LineStrings: every ring cut into runs of _RUN consecutive segments (the last
+    run of a ring shorter), each run sharing its end point with the next; together they
+    hold every segment of the rings once, in its own direction."""
+    coords, ring = shapely.get_coordinates(rings, return_index=True)
+    ring_start = np.flatnonzero(np.r_[True, ring[1:] != ring[:-1]])
+    ring_length = np.diff(np.r_[ring_start, len(coords)])
+    local = np.arange(len(coords)) - np.repeat(ring_start, ring_length)
+    last = np.repeat(ring_length, ring_length) - 1  # each ring's closing point
+    begins = np.flatnonzero((local % _RUN == 0) & (local < last))
+    counts = np.minimum(_RUN, last[begins] - local[begins]) + 1
+    offset = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    index = np.repeat(begins, counts) + offset
+    return shapely.linestrings(coords[index], indices=np.repeat(np.arange(len(begins)), counts))
 
 
 def _is_area(geometry) -> bool:
