@@ -77,6 +77,8 @@ class SceneView:
         self._device_names: set[str] = set()
         self.options = ViewOptions()
         self.chain_nodes: dict[str, object] = {}
+        # what each chain node's GLB was built from: (quads, colours) in its own plane
+        self._chain_drawn: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         # the drawn model: the arrays it was sent from, their centre, its node pose (R, s, t)
         self._model_arrays: tuple | None = None
         self._model_centre = np.zeros(3)
@@ -455,16 +457,29 @@ class SceneView:
     # -- helpers --------------------------------------------------------------
     def _add_chain_mesh(self, name, x, quads, colors) -> None:
         """Draw one chain's mesh: a new node, or new data for the node already there
-        (a prop update costs viser a tenth of creating the node again)."""
-        vertices, faces, vertex_colors, normals = geo.quad_mesh(x, quads, colors)
-        glb = triangle_glb(vertices, faces, vertex_colors, normals)
+        (a prop update costs viser a tenth of creating the node again).
+
+        The mesh is built in the plane X = 0 and the node placed at X = x, so a chain a
+        change left as it was (every chain but the brushed one on a stroke, those beside
+        the model on a change of pitch, all of them on a change of N, whose spare particles
+        are not drawn) is neither built nor sent again: at most its node moves."""
+        quads = np.asarray(quads, dtype=np.float64)
+        colors = np.asarray(colors, dtype=np.uint8)
+        position = (float(x), 0.0, 0.0)
         node = self._scene.get_handle_by_name(name)
         if node is not None and node is self.chain_nodes.get(name):
-            node.glb_data = glb
+            drawn = self._chain_drawn.get(name)
+            if drawn is None or not (_same(drawn[0], quads) and _same(drawn[1], colors)):
+                node.glb_data = triangle_glb(*geo.quad_mesh(0.0, quads, colors))
+                self._chain_drawn[name] = (quads.copy(), colors.copy())
+            if tuple(node.position) != position:
+                node.position = position
             return
+        glb = triangle_glb(*geo.quad_mesh(0.0, quads, colors))
         self.chain_nodes[name] = self._scene.add_glb(
-            name, glb, cast_shadow=False, receive_shadow=False
+            name, glb, position=position, cast_shadow=False, receive_shadow=False
         )
+        self._chain_drawn[name] = (quads.copy(), colors.copy())
 
     def _add_lines(self, name, parts, color, width, visible) -> None:
         parts = [p for p in parts if len(p)]
@@ -499,6 +514,11 @@ def beside_shift(plan: DisplayPlan, lo, hi) -> float:
         edge, width = max(xs) + pitch / 2, max(xs) - min(xs) + pitch
     gap = max(BESIDE_GAP_SHARE * width, 2 * pitch)
     return float(edge + gap - float(np.asarray(lo)[0]))
+
+
+def _same(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two arrays hold the same numbers in the same shape."""
+    return a.shape == b.shape and np.array_equal(a, b)
 
 
 def _similarity(transform) -> tuple[np.ndarray, float, np.ndarray] | None:

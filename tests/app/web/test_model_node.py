@@ -114,7 +114,38 @@ def test_a_new_plan_updates_the_chain_nodes_in_place(server, view):
         assert node is nodes[name]  # the same node, new data
         quads, keep = geo.chain_quads(chain, include_spare=view.options.spare)
         colors = geo.particle_colors([chain.roles[k] for k in keep], [chain.folds[k] for k in keep])
-        assert node.glb_data == triangle_glb(*geo.quad_mesh(chain.x, quads, colors))
+        # built in the plane X = 0 and drawn at X = x: where the plane's mesh would be
+        assert node.glb_data == triangle_glb(*geo.quad_mesh(0.0, quads, colors))
+        assert tuple(node.position) == (chain.x, 0.0, 0.0)
+        drawn = geo.quad_mesh(0.0, quads, colors)[0] + np.asarray(node.position)
+        np.testing.assert_array_equal(drawn, geo.quad_mesh(chain.x, quads, colors)[0])
     server.scene.remove_by_name("/chains/00")  # a removed node is created again
     view.show_plan(first)
     assert server.scene.get_handle_by_name("/chains/00") is not nodes["/chains/00"]
+
+
+def test_a_chain_a_change_left_as_it_was_is_not_sent_again(server, view):
+    """Chains moved along X (a change of pitch) keep their meshes and only move; a change
+    of one chain's particles sends that chain's mesh alone."""
+    from dataclasses import replace
+
+    from .synthetic import synthetic_plan
+
+    plan = synthetic_plan(depth=40.0)
+    view.show_plan(plan)
+    names = [f"/chains/{chain.index:02d}" for chain in plan.chains]
+    sent = {name: server.scene.get_handle_by_name(name).glb_data for name in names}
+    moved = replace(plan, chains=tuple(replace(c, x=c.x + 7.5) for c in plan.chains))
+    view.show_plan(moved)
+    for name, chain in zip(names, moved.chains, strict=True):
+        node = server.scene.get_handle_by_name(name)
+        assert node.glb_data is sent[name]  # not built, not sent again
+        assert tuple(node.position) == (chain.x, 0.0, 0.0)
+    other = synthetic_plan(depth=70.0).chains[2]
+    changed = replace(
+        moved, chains=(*moved.chains[:2], replace(other, x=moved.chains[2].x), *moved.chains[3:])
+    )
+    view.show_plan(changed)
+    for name in names:
+        glb = server.scene.get_handle_by_name(name).glb_data
+        assert (glb is sent[name]) == (name != "/chains/02")
