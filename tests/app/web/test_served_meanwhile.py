@@ -4,7 +4,7 @@ is parsed in a reader child (planner/files/isolated.py), never in the server's p
 A project whose one curve edit holds 3,000,000 points took the server's interpreter for
 13 s when it was parsed in the server (json.loads and the points' array hold it); another
 client's request waited that long (1,500,000 points here: 5 s; a plan of 1,000,000 curve
-points: 4 s). The other client here is a process of its own (a
+points: 4 s; 1,500,000 here). The other client here is a process of its own (a
 browser is), asking for the app's page every 20 ms while the file is read; its longest wait
 is measured. Both files are refused once read (an unknown edit after the big one; a plan
 whose particles do not match its folds), so the design stays and nothing is re-planned.
@@ -51,7 +51,7 @@ def _big_project() -> bytes:
 
 def _big_plan() -> bytes:
     spare = {"fold": "S", "role": "spare", "vertices": [[0, 0], [10, 0], [10, -10], [0, -10]]}
-    curve = [[5.0, -0.5 * k] for k in range(1_000_000)]
+    curve = [[5.0, -0.5 * k] for k in range(1_500_000)]
     chain = {"index": 0, "x": 0.0, "status": "ok", "curve": curve, "particles": [spare] * 3,
              "error_mm": 0.0, "warnings": []}  # fmt: skip
     plan = {"format": "chainfold-plan", "version": 1, "units": "mm", "edge_length": 10.0,
@@ -87,6 +87,14 @@ def test_another_browser_is_served_while_a_big_file_is_read(
         stop.touch()
         requests, longest, median = other.communicate(timeout=120)[0].split()
     assert len(shown) == 1 and refusal in shown[0], shown
-    assert took > 1.0  # the file took its time to read ...
-    assert int(requests) > 10 and float(longest) < MAX_WAIT_S, (took, requests, longest, median)
+    # the file took its time to read (seconds), and the other browser never waited a
+    # fraction of that: it was served meanwhile
+    assert took > 0.5, took
+    waited = float(longest)
+    assert int(requests) > 10 and waited < min(MAX_WAIT_S, took / 3), (
+        took,
+        requests,
+        longest,
+        median,
+    )
     assert app.wait_idle(10) and app.session.result is before  # ... and changed nothing
