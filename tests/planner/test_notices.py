@@ -74,7 +74,7 @@ def test_a_miss_at_a_thin_feature_carries_how_far():
     (chain,) = plan.chains
     (notice,) = chain.warnings
     assert notice.code == "miss_thin" and notice.fields["chain"] == 0
-    worst = max(chain.fidelity["front_miss_mm"], chain.fidelity["curve_miss_mm"])
+    worst = max(chain.fidelity.front_miss_mm, chain.fidelity.curve_miss_mm)
     assert notice.fields["mm"] == pytest.approx(worst, rel=1e-9) and worst > 4 * 10.0
     assert notice.fields["ls"] == pytest.approx(notice.fields["mm"] / 10.0)
     assert f"misses its section by {notice.fields['mm']:.1f} mm" in notice

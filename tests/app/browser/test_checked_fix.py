@@ -32,7 +32,7 @@ def test_an_overflowing_design_gets_a_checked_fix_and_apply_applies_it(server, p
     lines = [t.strip() for t in summary_text(page).splitlines()]
     assert [t for t in lines if t.startswith("Fix:")] == [shown]
     SHOTS.mkdir(parents=True, exist_ok=True)
-    page.get_by_text(re.compile(r"^Warnings: \d+ kinds?, what to change")).first.click()
+    page.get_by_text(re.compile(r"^Warnings: \d+ \(\d+ kinds?\), what to change")).first.click()
     page.get_by_text(re.compile(r"\(checked\)$")).nth(1).wait_for()  # its kind's line too
     page.get_by_text("chains ×").first.scroll_into_view_if_needed()
     page.evaluate(  # the picture without the notifications (they close by themselves)

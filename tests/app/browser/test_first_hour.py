@@ -222,14 +222,14 @@ def test_guidance_warnings_in_plain_words_units_and_a_caution_before_slow_settin
     upload(page, "Upload model", mesh("bunny.ply"))
     page.get_by_text("Loaded bunny.ply").first.wait_for(timeout=60_000)  # not "Loading"
     page.wait_for_function("() => document.body.innerText.includes('Size: 0.156')", timeout=60_000)
-    warnings = re.compile(r"^Warnings: \d+ kinds?, what to change")
+    warnings = re.compile(r"^Warnings: \d+ \(\d+ kinds?\), what to change")
     page.get_by_text(warnings).first.wait_for(timeout=60_000)
     # The Example choice no longer claims the old example.
     assert page.get_by_label("Example", exact=True).input_value() == "(uploaded: bunny.ply)"
     size = page.get_by_text(re.compile(r"^Size: .* mm \(units: mm, assumed")).first
     size.wait_for()
     before = size.inner_text()
-    folder = page.get_by_text(re.compile(r"^Warnings: \d+ kinds?, what to change"))
+    folder = page.get_by_text(re.compile(r"^Warnings: \d+ \(\d+ kinds?\), what to change"))
     folder.first.click()
     plain = re.compile(r"cannot show a feature thinner than a particle|float free of the wall")
     page.get_by_text(plain).first.wait_for()

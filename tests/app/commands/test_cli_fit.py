@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 
 from chainfold.app.cli import main
+from chainfold.planner.display.summary import placement_lines
+from chainfold.planner.files import read_plan
 
 SMALL = ["--chains", "8", "--pitch", "20", "--height", "200", "--particles", "60"]
 
@@ -13,8 +15,12 @@ def test_default_fit_is_the_budget_and_the_summary_says_what_binds(tmp_path, cap
     out = tmp_path / "plan.json"
     assert main(["plan", "head", *SMALL, "-o", str(out)]) == 0
     err = capsys.readouterr().err
-    assert "up +z:" in err and "front" in err
-    assert "fit budget" in err and "particles bind" in err
+    assert "Up +z:" in err and "Front" in err
+    assert "Fit budget" in err and "particles bind" in err
+    # the lines the app's Summary shows too (one implementation), from the plan file
+    lines = err.splitlines()
+    for line in placement_lines(read_plan(out)):
+        assert f"  {line}" in lines
     data = json.loads(out.read_text())
     assert data["source"]["fit"] == "budget" and data["source"]["fit_binding"] == "particles"
     assert all(c["status"] == "ok" for c in data["chains"])
@@ -26,7 +32,7 @@ def test_fit_size_is_the_fit_to_width_and_height(tmp_path, capsys):
     out = tmp_path / "plan.json"
     assert main(["plan", "head", *SMALL, "--fit", "size", "-o", str(out)]) == 0
     err = capsys.readouterr().err
-    assert "fit size (100% of the size fit)" in err
+    assert "Fit size (100% of the size fit)" in err
     data = json.loads(out.read_text())
     assert data["source"]["fit"] == "size" and data["source"]["fit_scale"] == 1.0
     assert any(c["status"] == "overflow" for c in data["chains"])
@@ -47,4 +53,4 @@ def test_up_override_is_kept_and_reported(tmp_path, capsys):
     out = tmp_path / "plan.json"
     assert main(["plan", "head", *SMALL, "--up", "+y", "--front", "+z", "-o", str(out)]) == 0
     err = capsys.readouterr().err
-    assert "up +y: chosen" in err and "front +z: chosen" in err
+    assert "Up +y: chosen" in err and "Front +z: chosen" in err

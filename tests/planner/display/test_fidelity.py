@@ -98,11 +98,11 @@ def test_straight_wall_chain_is_faithful():
     plan = plan_chains([ChainCurve(0, 0.0, curve, (), box(-10, -100, 10, 0))], settings)
     (chain,) = plan.chains
     f = chain.fidelity
-    assert f["front_miss_mm"] == 0 and f["curve_miss_mm"] == 0 and f["thick_miss_mm"] == 0
+    assert f.front_miss_mm == 0 and f.curve_miss_mm == 0 and f.thick_miss_mm == 0
     # the descent's centroids lie at u = 5 and 10, inside the band u <= 10; the cell the
     # curve ends in (v = -100 lies in row 11, from -11 h to -12 h) is a down triangle
     # whose centroid is h/3 above its bottom vertex: at v = -(12 - 1/3) h
-    assert f["outside_mm"] == pytest.approx((12 - 1 / 3) * H_ROW - 100, abs=1e-6)
+    assert f.outside_mm == pytest.approx((12 - 1 / 3) * H_ROW - 100, abs=1e-6)
     assert chain.warnings == ()
 
 
@@ -115,9 +115,9 @@ def test_an_erased_sheet_is_warned_about_and_measured():
     plan = plan_chains([ChainCurve(0, 0.0, curve, (), region)], settings, planner="paper")
     (chain,) = plan.chains
     f = chain.fidelity
-    assert f["curve_miss_mm"] == pytest.approx(chain.error_mm)
-    assert f["front_miss_mm"] > 4 * L  # the sheet's tip at u = 60 is far from u <= 15
-    assert f["thick_miss_mm"] < L  # the wall is followed
+    assert f.curve_miss_mm == pytest.approx(chain.error_mm)
+    assert f.front_miss_mm > 4 * L  # the sheet's tip at u = 60 is far from u <= 15
+    assert f.thick_miss_mm < L  # the wall is followed
     assert any("thinner than a particle" in w for w in chain.warnings)
 
 
@@ -128,8 +128,8 @@ def test_the_strip_planner_shows_that_sheet():
     plan = plan_chains([ChainCurve(0, 0.0, curve, (), region)], settings)
     assert plan.extra["planner"] == "strip"
     f = plan.chains[0].fidelity
-    assert f["front_miss_mm"] <= L and f["curve_miss_mm"] <= L
-    assert f["outside_mm"] <= 1.5 * L
+    assert f.front_miss_mm <= L and f.curve_miss_mm <= L
+    assert f.outside_mm <= 1.5 * L
     assert plan.chains[0].warnings == ()
 
 
@@ -146,9 +146,10 @@ def test_fidelity_round_trips_through_the_plan_file_and_its_schema():
     assert data["chains"][1]["fidelity"]["outside_mm"] is None
     again = plan_from_dict(data)
     for before, after in zip(plan.chains, again.chains, strict=True):
-        assert after.fidelity.keys() == before.fidelity.keys()
-        for key, value in before.fidelity.items():
-            assert after.fidelity[key] == (None if value is None else pytest.approx(value))
+        assert after.fidelity.as_dict() == before.fidelity.as_dict()
+        for key, value in after.fidelity.as_dict().items():
+            measured = getattr(before.fidelity, key)
+            assert value == (None if measured is None else pytest.approx(measured, abs=1e-6))
 
 
 @settings(max_examples=60, deadline=None)
@@ -183,7 +184,7 @@ def assert_same_figures(curve, cells, lattice, region=None):
     at = np.flatnonzero(np.all(samples == fast.worst_point, axis=1))
     assert len(at), "the worst point is not a curve sample"
     ref = reference_fidelity(curve, cells, lattice, region, worst=int(at[0]))
-    assert fast.as_dict() == ref.as_dict()
+    assert fast == ref  # the four figures, exactly (the plan file rounds them)
     assert fast.worst_thick == ref.worst_thick
     np.testing.assert_array_equal(fast.worst_point, ref.worst_point)
 

@@ -110,9 +110,9 @@ def test_budget_fit_plans_every_chain_and_is_the_largest_that_does():
     plan = plan_display(loaded, SMALL)
     assert all(c.status == "ok" for c in plan.chains)
     assert geometry_problems(plan) == []
-    extra = plan.source.extra
-    assert extra["fit"] == "budget" and extra["fit_binding"] == "particles"
-    scale = extra["fit_scale"]
+    fit = plan.fit
+    assert fit.mode == "budget" and fit.binding == "particles"
+    scale = fit.scale
     assert tol.FIT_MIN_FILL <= scale < 1
     # Ground truth: plans at a few larger scales (made without the search) overflow.
     larger = [scale + d for d in (0.02, 0.04, 0.08) if scale + d < 1]
@@ -128,17 +128,17 @@ def test_budget_fit_keeps_the_size_fit_when_it_fits():
     budget = plan_display(loaded, roomy)
     size = plan_display(loaded, roomy, placement=Placement(fit="size"))
     np.testing.assert_allclose(budget.source.transform, size.source.transform)
-    assert budget.source.extra["fit_binding"] in ("width", "height")
-    assert budget.source.extra["fit_scale"] == 1.0
+    assert budget.fit.binding in ("width", "height")
+    assert budget.fit.scale == 1.0
 
 
 def test_budget_fit_never_shrinks_below_half_and_says_why():
     tiny = DisplaySettings(chains=8, pitch=20.0, height=200.0, particles_per_chain=30)
     plan = plan_display(_head(), tiny)
-    extra = plan.source.extra
-    assert extra["fit_scale"] == tol.FIT_MIN_FILL
+    fit = plan.fit
+    assert fit.scale == tol.FIT_MIN_FILL
     assert any(c.status == "overflow" for c in plan.chains)
-    assert "even at 50%" in extra["fit_note"]
+    assert "even at 50%" in fit.note
 
 
 def test_fit_size_and_none_are_todays_placements():
@@ -147,16 +147,16 @@ def test_fit_size_and_none_are_todays_placements():
     assert Placement(fit=True).fit == "size" and Placement(fit=False).fit == "none"
     plan = plan_display(loaded, SMALL, placement=Placement(fit="size"))
     np.testing.assert_allclose(plan.source.transform, old_size.transform)
-    assert plan.source.extra["fit"] == "size"
+    assert plan.fit.mode == "size"
     none = plan_display(loaded, SMALL, placement=Placement(fit="none"))
-    assert none.source.extra["fit"] == "none" and none.source.extra["fit_binding"] is None
+    assert none.fit.mode == "none" and none.fit.binding is None
 
 
 def test_depth_scale_lets_the_budget_fit_keep_more_size():
     loaded = _head()
-    full = plan_display(loaded, SMALL).source.extra["fit_scale"]
+    full = plan_display(loaded, SMALL).fit.scale
     relief = plan_display(loaded, SMALL, placement=Placement(depth_scale=0.3))
-    assert relief.source.extra["fit_scale"] > full
+    assert relief.fit.scale > full
     assert all(c.status == "ok" for c in relief.chains)
 
 
@@ -165,8 +165,8 @@ def test_depth_scale_lets_the_budget_fit_keep_more_size():
 def test_every_real_model_plans_without_overflow_by_default(name):
     plan = plan_display(load_mesh(MESHES / name), DisplaySettings())
     overflowing = [c.index for c in plan.chains if c.status == "overflow"]
-    assert overflowing == [], plan.source.extra["fit_note"]
-    assert plan.source.extra["fit_scale"] >= tol.FIT_MIN_FILL
+    assert overflowing == [], plan.fit.note
+    assert plan.fit.scale >= tol.FIT_MIN_FILL
 
 
 def test_the_paper_planner_changes_the_walk_not_the_placement():
@@ -175,7 +175,7 @@ def test_the_paper_planner_changes_the_walk_not_the_placement():
     paper = plan_display(loaded, SMALL, planner="paper")
     np.testing.assert_allclose(paper.source.transform, default.source.transform)
     assert paper.extra["planner"] == "paper" and default.extra["planner"] != "paper"
-    assert paper.source.extra["fit_scale"] == default.source.extra["fit_scale"]
+    assert paper.fit.scale == default.fit.scale
 
 
 def test_the_users_adjustment_goes_on_top_of_the_budget_fit():

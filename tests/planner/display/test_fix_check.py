@@ -30,6 +30,7 @@ from chainfold.planner.display.stages import plan_design
 from chainfold.planner.display.summary import all_warnings
 from chainfold.planner.files.models import read_example
 from chainfold.planner.notices import Notice
+from chainfold.planner.plan_figures import ChainFidelity, Relief
 from chainfold.planner.plan_model import ChainPlan, DisplayPlan, DisplaySettings
 
 L = 10.0  # the edge length of the hand-worked plans
@@ -52,16 +53,16 @@ def _chain(j: int, n: int, need: int, front: float) -> ChainPlan:
         error_mm=front,
         warnings=warnings,
         curve_particles=need,
-        fidelity={"front_miss_mm": front, "curve_miss_mm": front},
+        fidelity=ChainFidelity(front_miss_mm=front, curve_miss_mm=front),
     )
 
 
 def _plan(n: int, needs, fronts, relief: float | None = None) -> DisplayPlan:
-    extra = {}
+    recorded = None
     if relief is not None:  # the plan's recorded relief: its front stands out by ``relief``
-        extra["relief"] = {"front_mm": 15.0 + relief, "typical_mm": 15.0, "straight_mm": 15.0}
+        recorded = Relief(front_mm=15.0 + relief, typical_mm=15.0, straight_mm=15.0, edge_mm=L)
     chains = tuple(_chain(j, n, k, f) for j, (k, f) in enumerate(zip(needs, fronts, strict=True)))
-    return DisplayPlan(edge_length=L, chains=chains, extra=extra)
+    return DisplayPlan(edge_length=L, chains=chains, relief=recorded)
 
 
 class Planner:

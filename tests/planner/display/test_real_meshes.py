@@ -56,12 +56,12 @@ def test_real_mesh_fidelity_with_defaults(request, name):
     fits = [c for c in plan.chains if c.fits]
     for chain in plan.chains:
         f = chain.fidelity
-        assert f["curve_miss_mm"] == pytest.approx(chain.error_mm)
-        if max(f["front_miss_mm"], f["curve_miss_mm"]) > l:
+        assert f.curve_miss_mm == pytest.approx(chain.error_mm)
+        if max(f.front_miss_mm, f.curve_miss_mm) > l:
             assert any("overflow" in w or "misses its section" in w for w in chain.warnings)
 
     def worst(key):
-        return max((c.fidelity[key] / l for c in fits), default=0.0)
+        return max((getattr(c.fidelity, key) / l for c in fits), default=0.0)
 
     front, thick, outside = worst("front_miss_mm"), worst("thick_miss_mm"), worst("outside_mm")
     print(
@@ -87,9 +87,9 @@ def test_real_mesh_fidelity_with_a_budget_every_chain_fits(request, name):
     assert all(c.fits for c in plan.chains)
     for chain in plan.chains:
         f = chain.fidelity
-        assert f["front_miss_mm"] <= FRONT_GOAL * l, (chain.index, f)
-        assert f["thick_miss_mm"] <= THICK_GOAL * l, (chain.index, f)
-        assert f["outside_mm"] <= OUTSIDE_GOAL * l, (chain.index, f)
+        assert f.front_miss_mm <= FRONT_GOAL * l, (chain.index, f)
+        assert f.thick_miss_mm <= THICK_GOAL * l, (chain.index, f)
+        assert f.outside_mm <= OUTSIDE_GOAL * l, (chain.index, f)
 
 
 @pytest.mark.parametrize("name", REAL_MESHES or ["none"])

@@ -101,7 +101,7 @@ def test_all_straight_chains_stand_out_nothing_and_without_a_model_do_not_warn()
     assert relief.stands_out_mm == 0.0 and relief.model_mm is None
     no_model = plan_design(Design(model=None, settings=SETTINGS))
     assert "low_relief" not in _codes(no_model)
-    assert no_model.extra["relief"]["stands_out_mm"] == 0.0
+    assert no_model.relief.stands_out_mm == 0.0
 
 
 def test_a_box_of_known_depth_stands_out_by_its_depth():

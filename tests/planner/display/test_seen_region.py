@@ -40,23 +40,23 @@ def test_no_chain_overflows_and_the_seen_ones_say_so(everything):
     _, plan = everything
     seen = [c.index for c in plan.chains if c.follows == "seen_region"]
     assert all(c.status == "ok" for c in plan.chains)
-    assert seen and plan.source.extra["fit_seen_chains"] == seen
-    assert str(seen[0]) in plan.source.extra["fit_note"]
+    assert seen and plan.fit.seen_chains == tuple(seen)
+    assert str(seen[0]) in plan.fit.note
     for c in plan.chains:
         said = any("planned on its seen region" in w for w in c.warnings)
         assert said == (c.index in seen)
     assert summarize(plan).seen_region == tuple(seen)
     assert "seen region only" in summary_table(plan)
     l = plan.edge_length
-    assert max(c.fidelity["front_miss_mm"] for c in plan.chains) <= 1.0 * l
-    assert max(c.fidelity["outside_mm"] for c in plan.chains) <= 1.5 * l
+    assert max(c.fidelity.front_miss_mm for c in plan.chains) <= 1.0 * l
+    assert max(c.fidelity.outside_mm for c in plan.chains) <= 1.5 * l
 
 
 def test_the_plan_file_keeps_the_mark(everything):
     _, plan = everything
     data = plan_to_dict(plan)
     marks = [c.get("follows", "section") for c in data["chains"]]
-    assert marks.count("seen_region") == len(plan.source.extra["fit_seen_chains"])
+    assert marks.count("seen_region") == len(plan.fit.seen_chains)
     again = plan_from_dict(data)
     assert [c.follows for c in again.chains] == [c.follows for c in plan.chains]
 
@@ -84,7 +84,7 @@ def test_the_curve_miss_is_still_the_true_sections(everything):
             [line.interpolate(t).coords[0] for t in np.arange(0, line.length, 0.05 * l)]
         )
         miss = float(shapely.distance(points, body).max())
-        assert chain.fidelity["curve_miss_mm"] == pytest.approx(miss, abs=0.1 * l)
+        assert chain.fidelity.curve_miss_mm == pytest.approx(miss, abs=0.1 * l)
         assert miss > 1.5 * l  # its full outline is not what it shows
         checked += 1
     assert checked
@@ -94,4 +94,4 @@ def test_a_forced_fill_relief_or_size_fit_is_left_alone(house_ifc_path):
     loaded = load_mesh(house_ifc_path, weld=False, ifc=EVERYTHING)
     plan = plan_display(loaded, DisplaySettings(), fill="relief")
     assert all(c.follows == "section" for c in plan.chains)
-    assert plan.source.extra["fit_seen_chains"] == []
+    assert plan.fit.seen_chains == ()

@@ -117,7 +117,7 @@ def test_the_budget_fit_scales_a_relief_too_deep_for_the_particles_as_it_would_a
     assert all(c.fits for c in plan.chains)
     relief = summarize(plan).relief
     assert relief.silhouette_mm == 200.0
-    assert relief.silhouette_placed_mm == pytest.approx(200.0 * plan.source.extra["fit_scale"])
+    assert relief.silhouette_placed_mm == pytest.approx(200.0 * plan.fit.scale)
     assert f"200 mm at the fit to size, {relief.silhouette_placed_mm:.1f} mm as placed" in (
         summary_table(plan)
     )
@@ -137,6 +137,6 @@ def test_a_given_transform_raises_the_outline_where_it_lies():
     box.apply_translation((0.0, 0.5, -150.0))
     plan = plan_display(box, SETTINGS.with_(height=300.0), silhouette=30.0)
     assert plan.source.extra["silhouette_mm"] == 30.0
-    assert abs(plan.extra["relief"]["front_mm"] - 30.0) <= 10.0
+    assert abs(plan.relief.front_mm - 30.0) <= 10.0
     with pytest.raises(InputError, match="silhouette depth"):
         plan_display(box, SETTINGS, silhouette=1e6)

@@ -128,9 +128,9 @@ def test_every_chain_shows_its_thin_feature(name):
     for chain in plan.chains:
         f = chain.fidelity
         assert chain.status == "ok", (name, chain.index)
-        assert f["front_miss_mm"] <= L, (name, chain.index, f)
-        assert f["thick_miss_mm"] <= L, (name, chain.index, f)
-        assert f["outside_mm"] <= 1.5 * L, (name, chain.index, f)
+        assert f.front_miss_mm <= L, (name, chain.index, f)
+        assert f.thick_miss_mm <= L, (name, chain.index, f)
+        assert f.outside_mm <= 1.5 * L, (name, chain.index, f)
         assert not chain.warnings or all("bridged" in w for w in chain.warnings), chain.warnings
 
 
@@ -138,7 +138,7 @@ def test_every_chain_shows_its_thin_feature(name):
 def test_the_paper_walk_erases_those_features(name):
     # what the strip planner is for: the paper's walk drops each of these thin features
     plan = plan_display(PRIMITIVES[name](), SETTINGS, planner="paper")
-    worst = max(c.fidelity["front_miss_mm"] for c in plan.chains)
+    worst = max(c.fidelity.front_miss_mm for c in plan.chains)
     assert worst > 2 * L
     assert all(any("thinner than a particle" in w for w in c.warnings) for c in plan.chains)
 
@@ -172,8 +172,8 @@ def test_a_comb_of_sheets_about_2h_apart_keeps_its_gaps(period, shift):
     for chain in plan.chains:
         f = chain.fidelity
         assert chain.status == "ok"
-        assert f["front_miss_mm"] <= L and f["thick_miss_mm"] <= L, (chain.index, f)
-        assert f["outside_mm"] <= 1.5 * L, (chain.index, f)
+        assert f.front_miss_mm <= L and f.thick_miss_mm <= L, (chain.index, f)
+        assert f.outside_mm <= 1.5 * L, (chain.index, f)
 
 
 def ball_on_a_rod(shift=0.0):
@@ -198,8 +198,8 @@ def test_a_ball_on_a_rod_above_a_spiked_bar_is_shown_at_every_alignment(shift):
     for chain in plan.chains:
         f = chain.fidelity
         assert chain.status == "ok"
-        assert f["front_miss_mm"] <= L and f["thick_miss_mm"] <= L, (chain.index, f)
-        assert f["outside_mm"] <= 1.5 * L, (chain.index, f)
+        assert f.front_miss_mm <= L and f.thick_miss_mm <= L, (chain.index, f)
+        assert f.outside_mm <= 1.5 * L, (chain.index, f)
 
 
 def test_a_curve_without_region_is_planned_between_curve_and_wall():
@@ -209,9 +209,9 @@ def test_a_curve_without_region_is_planned_between_curve_and_wall():
     settings = SETTINGS.with_(chains=1)
     strip = plan_chains([ChainCurve(0, 0.0, curve)], settings)
     paper = plan_chains([ChainCurve(0, 0.0, curve)], settings, planner="paper")
-    assert strip.chains[0].fidelity["front_miss_mm"] <= L
-    assert paper.chains[0].fidelity["front_miss_mm"] > 4 * L
-    assert strip.chains[0].fidelity["thick_miss_mm"] is None  # no region: not available
+    assert strip.chains[0].fidelity.front_miss_mm <= L
+    assert paper.chains[0].fidelity.front_miss_mm > 4 * L
+    assert strip.chains[0].fidelity.thick_miss_mm is None  # no region: not available
 
 
 @settings(max_examples=40, deadline=None)
@@ -242,8 +242,8 @@ def test_a_sheet_out_of_a_block_is_always_shown(top, depth, height, thickness, r
     plan = plan_chains([ChainCurve(0, 0.0, curve, (), region)], settings_)
     assert geometry_problems(plan) == []
     f = plan.chains[0].fidelity
-    assert f["front_miss_mm"] <= L and f["thick_miss_mm"] <= L, f
-    assert f["outside_mm"] <= 1.5 * L, f
+    assert f.front_miss_mm <= L and f.thick_miss_mm <= L, f
+    assert f.outside_mm <= 1.5 * L, f
 
 
 def test_a_region_the_strip_planner_cannot_regularise_falls_back_to_the_paper_walk(monkeypatch):
@@ -285,4 +285,4 @@ def test_a_display_without_a_model_plans_the_same_with_both_planners():
     paper = plan_chains(curves, settings, planner="paper")
     for a, b in zip(strip.chains, paper.chains, strict=True):
         assert a.folds == b.folds and a.warnings == b.warnings == ()
-        assert a.fidelity["front_miss_mm"] == 0 and a.fidelity["thick_miss_mm"] == 0
+        assert a.fidelity.front_miss_mm == 0 and a.fidelity.thick_miss_mm == 0

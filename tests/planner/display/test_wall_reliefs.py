@@ -21,9 +21,9 @@ def test_a_relief_plans_with_the_defaults(tmp_path, suffix, written_up):
     plan = plan_display(loaded, settings)
     l = settings.edge_length
     assert all(c.status == "ok" for c in plan.chains)
-    assert plan.source.extra["fit_scale"] >= 0.5
-    assert max(c.fidelity["front_miss_mm"] for c in plan.chains) <= 1.0 * l
-    assert max(c.fidelity["outside_mm"] for c in plan.chains) <= 1.5 * l
+    assert plan.fit.scale >= 0.5
+    assert max(c.fidelity.front_miss_mm for c in plan.chains) <= 1.0 * l
+    assert max(c.fidelity.outside_mm for c in plan.chains) <= 1.5 * l
     # its flat back is on the wall: the placed vertices at y = 0 span the relief's face
     placed = transform_vertices(np.asarray(loaded.mesh.vertices), plan.source.transform)
     back = placed[np.abs(placed[:, 1]) < 1e-6][:, [0, 2]]

@@ -120,10 +120,10 @@ def test_the_house_plans_with_the_defaults(house_ifc_path):
     settings = DisplaySettings()
     plan = plan_display(load_mesh(house_ifc_path, weld=False), settings)
     assert all(c.status != "overflow" for c in plan.chains)
-    assert plan.source.extra["fit_scale"] >= 0.5
+    assert plan.fit.scale >= 0.5
     l = settings.edge_length
-    assert max(c.fidelity["front_miss_mm"] for c in plan.chains) <= 1.0 * l
-    assert max(c.fidelity["outside_mm"] for c in plan.chains) <= 1.5 * l
+    assert max(c.fidelity.front_miss_mm for c in plan.chains) <= 1.0 * l
+    assert max(c.fidelity.outside_mm for c in plan.chains) <= 1.5 * l
 
 
 def test_cli_records_the_choice_in_the_plan(house_ifc_path, tmp_path, capsys):

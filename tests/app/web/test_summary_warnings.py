@@ -1,0 +1,39 @@
+"""The Summary's "Warnings: N" and the Warnings folder count the same warnings: the plan's,
+and the fold analysis's problems when the fold is not feasible (panels.guidance.warning_texts)."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import pytest
+
+from chainfold.app.web.panels.guidance import advise, warning_texts
+from chainfold.app.web.panels.summary_text import summary_markdown, warnings_label
+from chainfold.planner.display.stages import plan_display
+from chainfold.planner.files.models import read_example
+from chainfold.planner.notices import Notice
+from chainfold.planner.plan_model import DisplaySettings
+
+
+@pytest.fixture(scope="module")
+def plan():
+    return plan_display(read_example("building").loaded, DisplaySettings(particles_per_chain=40))
+
+
+def test_the_summary_and_the_warnings_folder_count_the_same_warnings(plan):
+    """The Summary's count was the plan's warnings alone while the folder grouped the fold
+    analysis's problems too: a fold that is not feasible showed more below than above."""
+    problem = Notice("thread_force", "chain {chain}: too heavy", chain=3, f=9.0, limit=5.0)
+    analysis = SimpleNamespace(feasible=False, problems=[problem], total_time_ms=1000.0)
+    texts = warning_texts(plan, analysis)
+    assert len(texts) == len(warning_texts(plan)) + 1 > 1
+    assert f"Warnings: {len(texts)}\n" in summary_markdown("building.stl", plan, analysis)
+    advice = advise(texts)
+    label = warnings_label(texts, advice)
+    kinds = "1 kind" if len(advice) == 1 else f"{len(advice)} kinds"
+    assert label == f"Warnings: {len(texts)} ({kinds}), what to change (click)"
+    # a feasible fold adds nothing: the plan's warnings alone, above and below
+    fine = SimpleNamespace(feasible=True, problems=[], total_time_ms=1000.0)
+    alone = warning_texts(plan, fine)
+    assert f"Warnings: {len(alone)}\n" in summary_markdown("building.stl", plan, fine)
+    assert warnings_label(alone, advise(alone)).startswith(f"Warnings: {len(alone)} (")
