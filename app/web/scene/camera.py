@@ -77,6 +77,10 @@ FILL = 0.9
 #: A camera differing from the app's last pose by more than this share of the framed
 #: box's size was moved by the user.
 MOVED_SHARE = 0.02
+#: How close (relative) ``frame``'s distance is to the smallest that holds the points: a
+#: micrometre a metre, in a score of bisection steps (the app frames on every display change).
+FRAME_PRECISION = 1e-6
+
 #: Camera reports this soon after the app placed the camera are its echo, not the user.
 ECHO_S = 1.5
 
@@ -129,7 +133,8 @@ def frame(
     in view (default the box's corners; the corners of what is drawn frame tighter
     than the box's, whose far corners can be empty). A degenerate box (a point) is
     grown to 1 mm. Every point projects within ``FILL`` of the free area's half-size
-    (checked by ``project``); the distance is the smallest that holds them.
+    (checked by ``project``); the distance is the smallest that holds them, to within
+    FRAME_PRECISION of it.
     """
     view = View(view)
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
@@ -173,7 +178,7 @@ def frame(
     near, far = 0.0, max(size, 1.0)
     while not fits(far):
         far *= 2
-    for _ in range(40):
+    while far - near > FRAME_PRECISION * far:  # bisection, always on a distance that fits
         mid = (near + far) / 2
         near, far = (near, mid) if fits(mid) else (mid, far)
     return pose_at(far)
@@ -204,14 +209,21 @@ def drawn_points(plan: DisplayPlan | None, settings: DisplaySettings) -> np.ndar
         for b in (wall, rail)
     ]
     for chain in plan.chains if plan is not None else ():
-        pairs = zip(chain.vertices, chain.folds, strict=True)
-        points = [np.asarray(v, float) for v, f in pairs if f != "S" and len(v)]
-        if not points:
+        uv = _drawn_vertices(chain)
+        if not len(uv):
             continue
-        uv = np.concatenate(points)
         (u0, v0), (u1, v1) = uv.min(axis=0), uv.max(axis=0)
         out.append(np.array([[chain.x, u, v] for u in (u0, u1) for v in (v0, v1)]))
     return np.concatenate(out)
+
+
+def _drawn_vertices(chain) -> np.ndarray:
+    """(n, 2) float: the vertices of a chain's drawn (not straight) particles, stacked in
+    one step (a chain holds a hundred particles and the app frames on every display change)."""
+    vertices = [v for v, f in zip(chain.vertices, chain.folds, strict=True) if f != "S" and len(v)]
+    if not vertices:
+        return np.zeros((0, 2))
+    return np.concatenate(vertices, dtype=np.float64).reshape(-1, 2)
 
 
 def drawn_box(plan: DisplayPlan | None, settings: DisplaySettings) -> tuple[np.ndarray, np.ndarray]:

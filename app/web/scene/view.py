@@ -79,6 +79,8 @@ class SceneView:
         self.chain_nodes: dict[str, object] = {}
         # what each chain node's GLB was built from: (quads, colours) in its own plane
         self._chain_drawn: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        # each chain's drawn particles, by the plan's vertices they came from (_particles)
+        self._chain_particles: dict[str, tuple] = {}
         # the drawn model: the arrays it was sent from, their centre, its node pose (R, s, t)
         self._model_arrays: tuple | None = None
         self._model_centre = np.zeros(3)
@@ -223,11 +225,10 @@ class SceneView:
             names = set()
             rungs, curves = [], []
             for chain in plan.chains:
-                quads, keep = geo.chain_quads(chain, include_spare=self.options.spare)
                 name = f"/chains/{chain.index:02d}"
                 names.add(name)
+                quads, colors = self._particles(name, chain, plan.edge_length)
                 if len(quads):
-                    colors = geo.chain_colors(chain, keep, self.options.color_by, plan.edge_length)
                     self._add_chain_mesh(name, chain.x, quads, colors)
                     rungs.append(geo.rung_segments(chain.x, quads))
                 else:
@@ -455,6 +456,23 @@ class SceneView:
         self._set_node("/viewer/model", rotation, scale, position + np.array([box[2], 0.0, 0.0]))
 
     # -- helpers --------------------------------------------------------------
+    def _particles(self, name: str, chain, edge_length: float):
+        """(quads (k, 4, 2), colours (k, 3)) of a chain's drawn particles; those of the last
+        plan again when the chain's pose (its vertices, one object for chains of one shape
+        and fold count, planner.display.chain_plans), roles and colouring are the same."""
+        options = self.options
+        grade = geo.miss_grade(chain, edge_length) if options.color_by == "miss" else None
+        key = (chain.folds, chain.roles, options.spare, options.color_by, grade)
+        hit = self._chain_particles.get(name)
+        if hit is not None and hit[0] is chain.vertices and hit[1] == key:
+            return hit[2], hit[3]
+        quads, keep = geo.chain_quads(chain, include_spare=options.spare)
+        colors = None
+        if len(quads):
+            colors = geo.chain_colors(chain, keep, options.color_by, edge_length)
+        self._chain_particles[name] = (chain.vertices, key, quads, colors)
+        return quads, colors
+
     def _add_chain_mesh(self, name, x, quads, colors) -> None:
         """Draw one chain's mesh: a new node, or new data for the node already there
         (a prop update costs viser a tenth of creating the node again).
