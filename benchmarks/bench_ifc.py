@@ -24,7 +24,6 @@ and 2 GB).
 
 from __future__ import annotations
 
-import json
 import resource
 import subprocess
 import sys
@@ -38,6 +37,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))  # support: the house builder the tests use
 from support.built_models import house_ifc  # noqa: E402
 
+from chainfold.planner.files import read_plan  # noqa: E402
 from chainfold.planner.files.ifc import read_ifc  # noqa: E402
 
 TARGET_S = 3.0
@@ -88,11 +88,10 @@ def _run(command: list[str]) -> None:
 
 
 def _figures(plan_path: Path) -> str:
-    plan = json.loads(plan_path.read_text())
-    extra = plan["source"]
-    over = sum(c["status"] == "overflow" for c in plan["chains"])
-    seen = sum(c.get("follows") == "seen_region" for c in plan["chains"])
-    return f"scale {extra['fit_scale']:.0%}, {over} overflow(s), {seen} on their seen region"
+    plan = read_plan(plan_path)
+    over = sum(c.status == "overflow" for c in plan.chains)
+    seen = sum(c.follows == "seen_region" for c in plan.chains)
+    return f"scale {plan.fit.scale:.0%}, {over} overflow(s), {seen} on their seen region"
 
 
 def main(argv: list[str]) -> int:
