@@ -99,13 +99,15 @@ def canvas_image(page) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(shot)).convert("RGB"))
 
 
-def still_canvas_image(page, timeout_ms: float = 15_000) -> np.ndarray:
-    """The canvas once it has stopped changing (two shots 300 ms apart agree), so a
-    difference taken against it shows what the next action drew, not a late frame."""
-    return _still(lambda: canvas_image(page), page, timeout_ms, interval_ms=300)
+def still_canvas_image(page, timeout_ms: float = 30_000) -> np.ndarray:
+    """The canvas once its scene has stopped changing (two shots 300 ms apart agree in
+    ``scene_region``), so a difference taken against it shows what the next action drew,
+    not a late frame. Only the scene is judged: the GUI panel and the notifications drawn
+    over the canvas (a spinner, a progress bar, a notification closing) may move on."""
+    return _still(lambda: canvas_image(page), page, timeout_ms, interval_ms=300, judge=scene_region)
 
 
-def wait_for_scene(page, timeout_ms: float = 15_000) -> None:
+def wait_for_scene(page, timeout_ms: float = 30_000) -> None:
     """Until the scene (``scene_region``, away from the GUI panel) has stopped changing:
     its meshes drawn, the camera at rest. Shots of the region only, 100 ms apart, so this
     costs about half a second on a still scene (a canvas shot takes 0.2-0.5 s here)."""
@@ -121,15 +123,21 @@ def wait_for_scene(page, timeout_ms: float = 15_000) -> None:
     _still(shot, page, timeout_ms, interval_ms=100)
 
 
-def _still(shot: Callable[[], np.ndarray], page, timeout_ms: float, interval_ms: float):
-    """The later of the first two ``shot()`` images ``interval_ms`` apart that agree."""
+def _still(
+    shot: Callable[[], np.ndarray],
+    page,
+    timeout_ms: float,
+    interval_ms: float,
+    judge: Callable[[np.ndarray], np.ndarray] = lambda image: image,
+):
+    """The later of the first two ``shot()`` images ``interval_ms`` apart whose ``judge``
+    parts agree; the deadline is in wall time (a shot itself takes long on a busy machine)."""
+    deadline = time.monotonic() + timeout_ms / 1000
     before = shot()
-    waited = 0.0
-    while waited < timeout_ms:
+    while time.monotonic() < deadline:
         page.wait_for_timeout(interval_ms)  # the poll: a few frames of the scene apart
-        waited += interval_ms
         now = shot()
-        if np.abs(now.astype(int) - before.astype(int)).mean() < 0.05:
+        if np.abs(judge(now).astype(int) - judge(before).astype(int)).mean() < 0.05:
             return now
         before = now
     raise AssertionError(f"the canvas kept changing for {timeout_ms / 1000:.0f} s")
@@ -183,20 +191,29 @@ def set_number(page, label: str, value: str) -> None:
 
 
 def choose(page, label: str, option: str, tries: int = 3) -> None:
-    """Pick ``option`` in the viser dropdown ``label`` (a Mantine select).
+    """Pick ``option`` in the viser dropdown ``label`` (a Mantine select); return once the
+    field shows it.
 
-    A panel re-rendered while the list is open (a background fix check finishing) can move
-    the list away from under the click; the pick is then made again, as a user would."""
+    On a loaded machine a click can be lost (the list opened late, or a re-render moved it
+    under the click): the field then still shows its old value, and the pick is made
+    again, as a user would."""
     from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
+    field = page.get_by_label(label, exact=True)
     for attempt in range(tries):
-        page.get_by_label(label, exact=True).click()
+        last = attempt == tries - 1
+        field.click()
         try:
             page.get_by_role("option", name=option, exact=True).click(
-                timeout=10_000 if attempt < tries - 1 else 30_000
+                timeout=30_000 if last else 10_000
+            )
+            page.wait_for_function(
+                "([e, v]) => e.value === v",
+                arg=[field.element_handle(), option],
+                timeout=30_000 if last else 5_000,
             )
             return
         except PlaywrightTimeout:
-            if attempt == tries - 1:
+            if last:
                 raise
             page.keyboard.press("Escape")
