@@ -10,10 +10,10 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from chainfold.planner import limits
+from chainfold.planner.display.single_chain import single_chain_plan
 from chainfold.planner.display.stages import ChainCurve, plan_chains
 from chainfold.planner.errors import InputError
 from chainfold.planner.lattice.grid import Lattice
-from chainfold.planner.lattice.single_chain import single_chain_plan
 from chainfold.planner.lattice.walk import curve_cells, plan_curve
 from chainfold.planner.plan_model import CELLS_PER_DESCENT, DisplaySettings
 

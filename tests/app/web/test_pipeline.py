@@ -4,9 +4,11 @@ import numpy as np
 import pytest
 
 from chainfold.app.web.design.pipeline import MeshPipeline
+from chainfold.planner.display import stages
 from chainfold.planner.display.design import Design
 from chainfold.planner.display.edits import BrushStroke
 from chainfold.planner.display.placement import Placement
+from chainfold.planner.files import plan_to_dict
 from chainfold.planner.files.models import example_names, read_example
 from chainfold.planner.plan_model import DisplaySettings
 
@@ -46,15 +48,41 @@ def test_the_budget_fit_places_again_when_n_changes_and_reports_the_fit(model):
     tight = pipeline.compute(design)
     roomy = pipeline.compute(design.with_settings(SETTINGS.with_(particles_per_chain=400)))
     assert tight.placed is not roomy.placed
-    assert tight.plan.source.extra["fit"] == "budget"
-    assert tight.plan.source.extra["fit_scale"] <= roomy.plan.source.extra["fit_scale"]
+    assert tight.plan.fit.mode == "budget"
+    assert tight.plan.fit.scale <= roomy.plan.fit.scale
     assert all(c.status == "ok" for c in roomy.plan.chains)
-    # The plan the app shows is the plan the CLI writes for the same design.
-    from chainfold.planner.display.stages import plan_design
 
-    cli = plan_design(design)
-    np.testing.assert_allclose(cli.source.transform, tight.plan.source.transform)
-    assert [c.folds for c in cli.chains] == [c.folds for c in tight.plan.chains]
+
+@pytest.mark.parametrize("fit", ["size", "budget"])
+def test_the_cached_stages_give_the_plans_plan_design_makes_afresh(model, monkeypatch, fit):
+    """The app plans by plan_design on its cached stages: a design met again (or changed in
+    N under the fit to size, or by a brush stroke) is neither placed nor sectioned again,
+    and each of its plans is the one plan_design makes afresh."""
+    made = {"place": 0, "section": 0}
+
+    def counted(name, function):
+        def count(*args, **kwargs):
+            made[name] += 1
+            return function(*args, **kwargs)
+
+        return count
+
+    monkeypatch.setattr(stages, "place_model", counted("place", stages.place_model))
+    monkeypatch.setattr(stages, "chain_curves", counted("section", stages.chain_curves))
+    pipeline = MeshPipeline()
+    design = Design(model, Placement(fit=fit), settings=SETTINGS)
+    start = pipeline.compute(design).curves[2]
+    x = float(SETTINGS.chain_x()[2])
+    stroke = BrushStroke(x, float(start[0, 0]) + 5, -75.0, radius=30.0, strength=20.0)
+    designs = [design.with_edit(stroke), design]
+    if fit == "size":  # the size fit's placement and sections do not depend on N
+        designs.append(design.with_settings(SETTINGS.with_(particles_per_chain=90)))
+    results = [pipeline.compute(d) for d in designs]
+    sectioned = 1 if fit == "size" else 0  # the budget search sections as it fits
+    assert made == {"place": 1, "section": sectioned}
+    for d, result in zip(designs, results, strict=True):
+        assert plan_to_dict(result.plan) == plan_to_dict(stages.plan_design(d))
+    assert made["place"] == 1 + len(designs)
 
 
 def test_a_brush_stroke_survives_a_change_of_particles(model):

@@ -9,7 +9,8 @@ from support.meshes import box
 
 from chainfold.planner import plan_curve
 from chainfold.planner.display.chain_plans import ChainCurve, plan_chains
-from chainfold.planner.display.stages import chain_curves, plan_display
+from chainfold.planner.display.edits import CurveOverride
+from chainfold.planner.display.stages import chain_curves, edit_curves, plan_display
 from chainfold.planner.display.summary import summarize
 from chainfold.planner.errors import InputError
 from chainfold.planner.files import load_mesh, plan_from_dict, plan_to_dict
@@ -136,6 +137,28 @@ def test_replanning_from_edited_curves_needs_no_slicing(settings):
     _check_particle_rule(plan, settings)
     overridden = plan_display(mesh, settings, curve_overrides={1: edited[1]})
     np.testing.assert_allclose(overridden.chains[1].curve, edited[1])
+
+
+def test_a_curve_override_drops_the_warnings_of_the_section_it_replaces():
+    three = DisplaySettings(chains=3, pitch=30.0, particles_per_chain=80, height=120.0)
+    floating = box([-40, 20, -80], [40, 50, -30])  # off the wall: every section is bridged
+    curves = chain_curves(floating.vertices, floating.faces, three)
+    assert [[w.code for w in c.warnings] for c in curves] == [["bridged"]] * 3
+    override = CurveOverride(
+        float(three.chain_x()[1]), np.array([[10.0, 0], [40, -50], [10, -100]])
+    )
+    edited = edit_curves(curves, (override,), three)
+    assert [[w.code for w in c.warnings] for c in edited] == [["bridged"], [], ["bridged"]]
+    assert edited[1].region is None and edited[0] is curves[0]
+
+
+def test_an_override_by_the_sliced_curve_itself_plans_the_chain_as_sliced():
+    three = DisplaySettings(chains=3, pitch=30.0, particles_per_chain=80, height=120.0)
+    mesh = box([-40, 0, -80], [40, 30, -30])
+    plain = plan_display(mesh, three)
+    same = plan_display(mesh, three, curve_overrides={1: plain.chains[1].curve})
+    assert plan_to_dict(same) == plan_to_dict(plain)
+    assert plain.chains[1].fidelity.thick_miss_mm is not None  # measured on the region
 
 
 def test_plan_chains_checks_its_input(settings):

@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pytest
 
+from chainfold.planner.display.single_chain import single_chain_plan
 from chainfold.planner.errors import InputError
 from chainfold.planner.files import (
     plan_from_dict,
@@ -15,7 +16,6 @@ from chainfold.planner.files import (
     write_plan,
     write_profile,
 )
-from chainfold.planner.lattice.single_chain import single_chain_plan
 from chainfold.planner.mechanics.profile import HardwareProfile
 from chainfold.planner.plan_model import DisplayPlan, DisplaySettings, MotorRun
 

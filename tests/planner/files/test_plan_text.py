@@ -13,8 +13,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from old_plan_writer import old_dumps
 
+from chainfold.planner.display.single_chain import single_chain_plan
 from chainfold.planner.files import dumps_plan, plan_from_dict, plan_to_dict
-from chainfold.planner.lattice.single_chain import single_chain_plan
 from chainfold.planner.plan_model import DisplayPlan, DisplaySettings, MotorRun, SourceInfo
 
 H = 10 * np.sqrt(3) / 2
