@@ -3,6 +3,8 @@ and the chains that cannot fold outlined in the scene."""
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 
 from chainfold.app.web.context import AppContext
@@ -37,7 +39,8 @@ class ForcesPanel:
                 axes=({"label": "motor run"}, {"label": "F_w [N]"}),
                 aspect=1.6,
             )
-        self._outlined: list[str] = []
+        self._outlined: list[tuple[str, tuple, tuple]] = []  # (name, centre, size) drawn
+        self._outline_lock = threading.Lock()
         ctx.on_analysis(self.show)
         ctx.on_selection(lambda _index: self._refresh())
 
@@ -64,19 +67,27 @@ class ForcesPanel:
         self._outline(result)
 
     def _outline(self, result: PlanResult) -> None:
+        """Outline the chains that cannot fold; outlines as drawn already are left as they
+        are (an analysis follows every plan, and a selection shows the panel again: removed
+        and drawn again, they would flicker in the scene under the user)."""
+        boxes = [
+            (f"{OUTLINE_ROOT}/{index:03d}", tuple(map(float, centre)), tuple(map(float, size)))
+            for index, centre, size in blocked_chain_boxes(result.plan, result.analysis)
+        ]
         scene = self.ctx.server.scene
-        for name in self._outlined:
-            scene.remove_by_name(name)
-        self._outlined = []
-        for index, centre, size in blocked_chain_boxes(result.plan, result.analysis):
-            name = f"{OUTLINE_ROOT}/{index:03d}"
-            scene.add_box(
-                name,
-                color=OUTLINE_COLOR,
-                dimensions=tuple(size),
-                position=tuple(centre),
-                wireframe=True,
-                cast_shadow=False,
-                receive_shadow=False,
-            )
-            self._outlined.append(name)
+        with self._outline_lock:  # (the analysis's thread and a selection's)
+            if boxes == self._outlined:
+                return
+            for name, _, _ in self._outlined:
+                scene.remove_by_name(name)
+            for name, centre, size in boxes:
+                scene.add_box(
+                    name,
+                    color=OUTLINE_COLOR,
+                    dimensions=size,
+                    position=centre,
+                    wireframe=True,
+                    cast_shadow=False,
+                    receive_shadow=False,
+                )
+            self._outlined = boxes
