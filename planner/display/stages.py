@@ -532,7 +532,17 @@ def plan_display(
     if isinstance(mesh, LoadedMesh):
         loaded = mesh
     elif hasattr(mesh, "faces"):
-        loaded = LoadedMesh(mesh, "mesh", "", "", 1.0, "mm", "given", "+z", 1)
+        loaded = LoadedMesh(
+            mesh,
+            name="mesh",
+            sha256="",
+            format="",
+            unit_scale=1.0,
+            units="mm",
+            units_from="given",
+            default_up="+z",
+            parts=1,
+        )
         transform = np.eye(4) if transform is None else transform
     else:
         raise InputError("plan_display needs a LoadedMesh or a trimesh.Trimesh")
