@@ -1,14 +1,15 @@
 """Benchmark: from a display field's change in a browser to the updated scene in that browser.
 
-Run with ``python3 dev.py bench app`` (``--profile``: also where the plan's CPU time goes,
-per stage, and cProfile's top functions; ``--budget``: keep the fit to the particle budget).
+Run with ``python3 dev.py bench app`` (``--profile``: also cProfile's top functions of the
+plan; ``--budget``: keep the fit to the particle budget).
 A 100k-face model (a bumpy relief, written as STL and read like an upload) on a display of
 32 chains. One browser tab is connected: a websocket client speaking viser's protocol, so
 the server serialises and sends every message as it does for a browser. The clock starts
 when the tab sends the field's new value (the message a browser sends when a number field
 changes) and stops when the tab has received everything the server queued for the new plan:
 the scene, the labels, the selection and every panel (a marker value the benchmark sets at
-the end of the app's publish, after all of them, arrives last). Each change is split into
+the end of the app's publish, after all of them and before the app sends them, arrives
+last). Each change is split into
 its stages: the field's message to ``Session.change`` (the settle: a typed number is
 committed once it has rested, app/web/number_field.py), the plan (``MeshPipeline.compute``:
 place, section, plan, fidelity figures), ``SceneView.show_plan``, the rest of the publish
@@ -22,6 +23,12 @@ change with the planner's memo and the pipeline's caches emptied first (what it 
 uncached). The fidelity figures of the pitch change's plan are also timed against the
 straightforward reference implementation (tests/planner/display/fidelity_reference.py), asserting
 the same figures. The target is under 150 ms for the whole change.
+
+Printed besides the wall times: the CPU time of the plan, of the publish, of viser's network
+thread and of the whole server process (what the machine's load does not lengthen), the load
+average, and where the re-planner's CPU time goes by stage of the plan (sectioning, regions,
+gap closing, the strip planner, walks, fidelity figures, kinematics, relief) and of the
+publish (chains, labels, camera framing, selection, panels), over as many changes again.
 """
 
 from __future__ import annotations
@@ -29,6 +36,7 @@ from __future__ import annotations
 import cProfile
 import io
 import multiprocessing
+import os
 import pstats
 import statistics
 import sys
@@ -50,7 +58,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "planner"
 from fidelity_reference import reference_fidelity  # noqa: E402
 
 from chainfold.app.web.app import WebApp  # noqa: E402
-from chainfold.planner.display import chain_plans, stages  # noqa: E402
+from chainfold.planner.display import chain_plans, sections, stages  # noqa: E402
 from chainfold.planner.display.chain_memo import MEMO  # noqa: E402
 from chainfold.planner.display.edits import BrushStroke  # noqa: E402
 from chainfold.planner.display.fidelity import chain_fidelity  # noqa: E402
@@ -194,7 +202,10 @@ class TabClient:
 
 class Timeline:
     """Wraps the app's stages to note when each one ends, and sets a marker value at the
-    end of the publish (after the scene, labels, selection and panels) for the tab."""
+    end of the publish (after the scene, labels, selection and panels, before the app
+    sends them) for the tab. Notes the server process's CPU time (all its threads) and
+    its network thread's (viser's event loop: serialising and sending every message) at
+    the change, for ``time_change`` to read again when the tab has it all."""
 
     def __init__(self, app: WebApp) -> None:
         self.app = app
@@ -206,6 +217,15 @@ class Timeline:
         session, pipeline, view = app.session, app.pipeline, app.view
         self._wrap(session, "change", "change", before=True)
         self._wrap(pipeline, "compute", "plan")
+        self.network = network_clock(app)
+        change = session.change
+
+        def clocked(*args, **kwargs):
+            self.marks.setdefault("change_process", time.process_time())
+            self.marks.setdefault("change_network", time.clock_gettime(self.network))
+            return change(*args, **kwargs)
+
+        session.change = clocked
         compute = pipeline.compute
 
         def cpu_timed(*args, **kwargs):  # the plan's CPU time: what the machine's load hides
@@ -219,12 +239,21 @@ class Timeline:
 
         pipeline.compute = cpu_timed
         self._wrap(view, "show_plan", "show_plan")
-        analyse = app._analyse  # called when the publish has queued everything
+        result_published = app.ctx.result_published  # the publish's last step: the panels
+
+        def panels(result):
+            try:
+                return result_published(result)
+            finally:
+                if threading.current_thread().name == "chainfold-replanner":
+                    self.marks.setdefault("panels", time.perf_counter())
+                    self.marks.setdefault("published_cpu", time.thread_time())
+                    self.marker.value = self.expected
+
+        app.ctx.result_published = panels
+        analyse = app._analyse  # called when the publish has sent everything
 
         def published(result):
-            self.marks.setdefault("panels", time.perf_counter())
-            self.marks.setdefault("published_cpu", time.thread_time())
-            self.marker.value = self.expected
             try:
                 analyse(result)
             finally:
@@ -266,6 +295,15 @@ def field_uuid(app: WebApp, label: str) -> str:
     raise SystemExit(f"no GUI field labelled {label!r}")
 
 
+def network_clock(app: WebApp) -> int:
+    """The CPU clock of viser's network thread (its event loop: it serialises, compresses
+    and sends every message)."""
+    thread = getattr(app.server._websock_server, "_server_thread", None)
+    if thread is None or thread.ident is None:
+        raise SystemExit("viser's network thread was not found")
+    return time.pthread_getcpuclockid(thread.ident)
+
+
 def uncached(app: WebApp) -> None:
     """Empty the planner's memo and the pipeline's caches (the baseline: a first run)."""
     MEMO.clear()
@@ -291,6 +329,7 @@ def time_change(app, tab, timeline, start, during_check: bool = False) -> dict[s
     expected = timeline.arm()
     started = start()
     arrived = tab.wait_for(timeline.marker._impl.uuid, expected)
+    process, network = time.process_time(), time.clock_gettime(timeline.network)
     timeline.analysed.wait(120)
     m = timeline.marks
     out, last = {"settle": (m["change"] - started) * 1000}, m["change"]
@@ -300,6 +339,8 @@ def time_change(app, tab, timeline, start, during_check: bool = False) -> dict[s
     out["typed"] = (arrived - started) * 1000
     out["plan_cpu"] = m["plan_cpu"] * 1000
     out["scene_cpu"] = (m["published_cpu"] - m["planned_cpu"]) * 1000
+    out["send_cpu"] = (network - m["change_network"]) * 1000
+    out["server_cpu"] = (process - m["change_process"]) * 1000
     if timeline.computed != 1:
         raise SystemExit(f"{timeline.computed} plans were computed for one change")
     return out
@@ -347,7 +388,8 @@ def main() -> int:
     }
     failed = False
     rows = {}
-    profiler = StageProfile() if "--profile" in sys.argv else None
+    breakdown = Breakdown(profile="--profile" in sys.argv)
+    load = os.getloadavg()
     for name, start in cases.items():
         runs = [time_change(app, tab, timeline, start) for _ in range(REPEATS)]
         base = []
@@ -355,15 +397,12 @@ def main() -> int:
             uncached(app)
             base.append(time_change(app, tab, timeline, start)["total"])
         rows[name] = (runs, statistics.median(base))
-        if profiler is not None:
-            profiler.measure(name, app, tab, timeline, start)
+        breakdown.measure(name, app, tab, timeline, start)
     if getattr(app, "fix_checker", None) is not None:
         runs = [time_change(app, tab, timeline, pitch_change, True) for _ in range(REPEATS)]
         rows["pitch, fix check on"] = (runs, rows["pitch (re-section)"][1])
     print(f"{'change':20s} {'total ms':>9s} " + " ".join(f"{s:>9s}" for s in STAGES), end="")
-    print(
-        f" {'uncached':>9s} {'ratio':>6s}  target    {'settle':>7s} {'typed':>7s} {'plan CPU':>8s}"
-    )
+    print(f" {'uncached':>9s} {'ratio':>6s}  target    {'settle':>7s} {'typed':>7s}")
     for name, (runs, base) in rows.items():
         median = {key: statistics.median(r[key] for r in runs) for key in runs[0]}
         ok = median["total"] < TARGET_MS
@@ -373,21 +412,33 @@ def main() -> int:
         print(
             f"{name:20s} {median['total']:9.1f} {stages_ms} {base:9.1f} "
             f"{median['total'] / base:6.2f}  {verdict}  {median['settle']:7.1f} "
-            f"{median['typed']:7.1f} {median['plan_cpu']:8.1f} {median['scene_cpu']:9.1f}"
+            f"{median['typed']:7.1f}"
         )
     print(
         "(medians; total: from Session.change to the tab's having it all, the target's span;"
         " uncached: the same change with the memo and caches emptied first;\n settle: the "
         "field's message to Session.change (a typed number is committed once it has rested "
-        "number_field.SETTLE_S); typed: settle + total;\n plan CPU: the plan's CPU time, "
-        "which other work on the machine does not lengthen; scene CPU: the publish's (scene, "
-        "labels, selection, panels);\n fix check on: the pitch change "
+        "number_field.SETTLE_S); typed: settle + total;\n fix check on: the pitch change "
         "made while the last plan's fixes are being dry-run)"
     )
+    heads = ("plan CPU", "scene CPU", "send CPU", "server CPU")
+    print(f"\n{'change':20s} " + " ".join(f"{h:>10s}" for h in heads))
+    for name, (runs, _) in rows.items():
+        median = {key: statistics.median(r[key] for r in runs) for key in runs[0]}
+        cpu = ("plan_cpu", "scene_cpu", "send_cpu", "server_cpu")
+        print(f"{name:20s} " + " ".join(f"{median[k]:10.1f}" for k in cpu))
+    print(
+        "(medians, ms: CPU time, which other work on the machine does not lengthen; plan: the"
+        " plan's, scene: the publish's (scene, labels, framing, panels), both in the\n"
+        " re-planner's thread; send: viser's network thread (serialising, compressing,"
+        " sending) from Session.change to the tab's having it all; server: the whole\n"
+        " server process over that span (every thread, the fix check's first dry runs"
+        f" included); load average {load[0]:.1f} at the start, {os.getloadavg()[0]:.1f} at"
+        f" the end, {os.cpu_count()} cores)"
+    )
+    breakdown.report(app)
     fidelity_against_reference(app)
     model_scene(app)
-    if profiler is not None:
-        profiler.report()
     tab.close()
     app.stop()
     return 1 if failed else 0
@@ -448,34 +499,48 @@ def model_scene(app: WebApp) -> None:
     )
 
 
-class StageProfile:
-    """CPU time per planner stage of each change (``--profile``), and cProfile's top."""
+class Breakdown:
+    """Where each change's CPU time goes in the re-planner's thread, by stage of the plan
+    and of the publish (the scene, labels, framing, panels), measured over REPEATS more
+    changes with those functions wrapped (each wrapper costs a microsecond a call); with
+    ``--profile`` also cProfile's top functions over as many more (the profiler slows
+    what it watches)."""
 
-    WRAPPED = (
-        (stages, "section_segments", "section"),
-        (stages, "chain_curve", "regions and curves"),
+    PLAN = (
+        (sections, "section_segments", "section the mesh"),
+        (sections, "chain_curve", "regions and curves"),
         (chain_plans, "seen_region", "gap closing (seen region)"),
         (chain_plans, "strip_curve", "strip planner's region"),
         (chain_plans, "plan_curve", "walks"),
         (chain_plans, "chain_fidelity", "fidelity figures"),
         (chain_plans, "forward", "kinematics"),
+        (stages, "with_relief", "visible relief"),
     )
 
-    def __init__(self) -> None:
+    def __init__(self, profile: bool) -> None:
+        self.profile = profile
         self.rows: dict[str, dict[str, float]] = {}
         self.top: dict[str, str] = {}
 
+    def scene(self, app: WebApp) -> tuple:
+        """The publish's stages (owner, attribute, label): what builds the scene."""
+        return (
+            (app.view, "show_plan", "chains, rungs, curves"),
+            (app.labels, "show", "labels"),
+            (app, "_frame", "camera framing"),
+            (app.view, "show_selection", "selection"),
+            (app.ctx, "result_published", "panels"),
+        )
+
     def measure(self, name, app, tab, timeline, start) -> None:
-        """CPU time per stage over REPEATS changes (wrapped functions only), then
-        cProfile's top functions over as many more (the profiler slows what it watches)."""
         spent: dict[str, float] = defaultdict(float)
         originals = []
-        for module, function, label in self.WRAPPED:
-            original = getattr(module, function)
-            originals.append((module, function, original))
-            setattr(module, function, self._timed(original, label, spent))
-        profile = cProfile.Profile()
+        for owner, function, label in (*self.PLAN, *self.scene(app)):
+            original = getattr(owner, function)
+            originals.append((owner, function, original))
+            setattr(owner, function, self._timed(original, label, spent))
         compute = app.pipeline.compute
+        profile = cProfile.Profile()
         profiling = False
 
         def profiled(*args, **kwargs):
@@ -491,25 +556,27 @@ class StageProfile:
             try:
                 return compute(*args, **kwargs)
             finally:
-                spent["plan (all stages)"] += time.thread_time() - thread
+                spent["plan"] += time.thread_time() - thread
 
         app.pipeline.compute = profiled
         try:
             for _ in range(REPEATS):
                 time_change(app, tab, timeline, start)
-            for module, function, original in originals:
-                setattr(module, function, original)
+            for owner, function, original in reversed(originals):
+                setattr(owner, function, original)
+            originals = []
             profiling = True
-            for _ in range(REPEATS):
+            for _ in range(REPEATS if self.profile else 0):
                 time_change(app, tab, timeline, start)
         finally:
             app.pipeline.compute = compute
-            for module, function, original in originals:
-                setattr(module, function, original)
+            for owner, function, original in reversed(originals):
+                setattr(owner, function, original)
         self.rows[name] = {k: v * 1000 / REPEATS for k, v in spent.items()}
-        text = io.StringIO()
-        pstats.Stats(profile, stream=text).sort_stats("tottime").print_stats(12)
-        self.top[name] = text.getvalue()
+        if self.profile:
+            text = io.StringIO()
+            pstats.Stats(profile, stream=text).sort_stats("tottime").print_stats(12)
+            self.top[name] = text.getvalue()
 
     @staticmethod
     def _timed(function, label, spent):
@@ -524,11 +591,22 @@ class StageProfile:
 
         return timed
 
-    def report(self) -> None:
-        print("\nCPU ms per change, by stage of the plan (the re-planner's thread):")
+    def report(self, app: WebApp) -> None:
+        scene = [label for _, _, label in self.scene(app)]
+        print("\nCPU ms per change in the re-planner's thread, by stage (means):")
         for name, row in self.rows.items():
-            parts = ", ".join(f"{k} {v:.1f}" for k, v in sorted(row.items(), key=lambda kv: -kv[1]))
-            print(f"  {name}: {parts}")
+            plan = {k: v for k, v in row.items() if k not in scene and k != "plan"}
+            other = row.get("plan", 0.0) - sum(plan.values())
+            parts = sorted(plan.items(), key=lambda kv: -kv[1]) + [("the rest", other)]
+            print(
+                f"  {name}: plan {row.get('plan', 0.0):.1f} = "
+                + ", ".join(f"{k} {v:.1f}" for k, v in parts)
+            )
+            publish = [(k, row.get(k, 0.0)) for k in scene]
+            print(
+                f"  {' ' * len(name)}  publish {sum(v for _, v in publish):.1f} = "
+                + ", ".join(f"{k} {v:.1f}" for k, v in publish)
+            )
         for name, text in self.top.items():
             lines = [line for line in text.splitlines() if line.strip()][:18]
             print(f"\ncProfile, {name} (tottime):\n" + "\n".join(lines[3:]))

@@ -159,6 +159,9 @@ class WebApp:
             else:
                 self.view.show_selection(result.plan, selected)
             self.ctx.result_published(result)
+        # every message of the new plan is queued: send them now, not at viser's next
+        # window (up to 1/60 s later)
+        self.server.flush()
         self._analyse(result)
 
     def _frame(self, result: PlanResult) -> None:
