@@ -20,7 +20,7 @@ from chainfold.planner import tolerances as tol
 from chainfold.planner.display import stages, strips
 from chainfold.planner.display.chain_plans import curve_particle_counts, plan_chains
 from chainfold.planner.display.face_spans import FaceSpans
-from chainfold.planner.display.fit import fit_to_budget
+from chainfold.planner.display.fit import BudgetSearch, fit_to_budget
 from chainfold.planner.display.placement import (
     Placement,
     orientation,
@@ -72,7 +72,7 @@ def test_a_probe_of_a_few_chains_gives_the_curves_of_the_whole_section(path, set
     loaded = load_mesh(path)
     placement = _turned(loaded)
     frame = placement_frame(loaded, placement)
-    search = stages._BudgetSearch(loaded, placement, frame, settings, FillMode.BRIDGE)
+    search = BudgetSearch(loaded, placement, frame, settings, FillMode.BRIDGE)
     middle = settings.chains // 2
     for scale, chains in itertools.product(
         (1.0, 0.8123, 0.5), ([middle], [middle - 1, middle + 2, 0], [settings.chains - 1])
@@ -116,9 +116,9 @@ def test_the_fitted_plan_is_the_straightforward_searchs(path, settings):
     loaded = load_mesh(path)
     fast = plan_display(loaded, settings)
     scale, report, matrix, plain = _straightforward_plan(loaded, settings)
-    assert report.fits and fast.source.extra["fit_shift_mm"] == 0.0
-    assert fast.source.extra["fit_scale"] == round(scale, 6)
-    assert fast.source.extra["fit_note"] == report.describe()
+    assert report.fits and fast.fit.shift_mm == 0.0
+    assert fast.fit.scale == pytest.approx(scale, abs=1e-6)
+    assert fast.fit.note == report.describe()
     assert np.array_equal(fast.source.transform, matrix)
     assert plan_to_dict(fast)["chains"] == plan_to_dict(plain)["chains"]
 
