@@ -7,8 +7,9 @@ Each table sits in docs/hardware.md between ``<!-- BEGIN generated:NAME -->`` an
 ``<!-- END generated:NAME -->``. Every figure comes from the profile
 (``planner/mechanics/profile.py``), the strap circuit's arithmetic (``electrics``) and the
 strap's heat model (``thermal``); the few datasheet figures the profile does not hold are
-the named constants below, each with its source. The measured localization table is not
-generated here: ``python3 dev.py bench localize`` measures it.
+the named constants below, each with its source. The measured tables (``<!-- BEGIN
+measured:NAME -->``: localization and fold times) are not computed here:
+``python3 dev.py bench localize`` measures and writes them.
 """
 
 from __future__ import annotations
