@@ -127,10 +127,12 @@ def _graph(segments: np.ndarray, gap: float) -> tuple[np.ndarray, np.ndarray]:
             edges = target[edges]
             edges = edges[edges[:, 0] != edges[:, 1]]
     # each undirected edge once, in the order of np.unique(np.sort(edges, 1), axis=0), by
-    # one integer per edge (rows of two sorted ids, lexicographic: low * n + high)
+    # one integer per edge (rows of two sorted ids, lexicographic: low * n + high), sorted
+    # and its repeats dropped (np.unique's numbers; it hashes first, several times slower)
     count = len(nodes)
     low, high = np.minimum(edges[:, 0], edges[:, 1]), np.maximum(edges[:, 0], edges[:, 1])
-    key = np.unique(low.astype(np.int64) * count + high)
+    key = np.sort(low.astype(np.int64) * count + high)
+    key = key[np.r_[True, key[1:] != key[:-1]]] if len(key) else key
     return nodes, np.stack([key // count, key % count], axis=1)
 
 
