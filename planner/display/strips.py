@@ -149,7 +149,10 @@ def _thin_pieces(closed, core, hanging, edge_length: float) -> list:
         shapely.prepare(core)
         corners = shapely.points(shapely.get_coordinates(closed))
         reach = _SURELY_WITHIN * tol.THIN_REACH * edge_length
-        if np.all(shapely.dwithin(corners, core, reach)):
+        # the prepared core first: shapely prepares the first argument only (a third of
+        # the time); a distance within a rounding of the reach cannot change the answer,
+        # as the margin _SURELY_WITHIN keeps the shortcut inside what the difference finds
+        if np.all(shapely.dwithin(core, corners, reach)):
             return []
     thin = shapely.difference(closed, core)
     return [
