@@ -100,3 +100,19 @@ def test_real_sections_match_the_general_path(name, monkeypatch):
     gap = 1e-6 * float(np.linalg.norm(np.ptp(vertices, axis=0)))
     for segments in section_segments(vertices, mesh.faces, xs):
         _same_region(assemble_section(segments, gap), _general(segments, gap, monkeypatch))
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_the_graph_s_edges_are_numpy_s_unique_rows(seed):
+    """The section graph's edges, each undirected edge once, are exactly the rows of
+    ``np.unique(np.sort(edges, axis=1), axis=0)`` (what the graph was first built with):
+    segments on a small grid, so points and edges repeat, with degenerate ones."""
+    rng = np.random.default_rng(seed)
+    segments = rng.integers(0, 6, (80, 2, 2)).astype(np.float64)
+    nodes, edges = regions._graph(segments, 0.0)
+    points = segments.reshape(-1, 2)
+    index = {tuple(p): i for i, p in enumerate(nodes.tolist())}
+    pairs = np.array([[index[tuple(p)] for p in s] for s in segments.tolist()])
+    pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+    np.testing.assert_array_equal(edges, np.unique(np.sort(pairs, axis=1), axis=0))
+    np.testing.assert_array_equal(nodes, np.unique(points, axis=0))

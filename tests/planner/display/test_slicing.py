@@ -120,3 +120,67 @@ def test_empty_inputs_and_bad_shapes():
         section_segments(np.zeros((4, 2)), [[0, 1, 2]], [0.0])
     with pytest.raises(InputError, match=r"faces must be \(m, 3\)"):
         section_segments(np.zeros((4, 3)), [[0, 1]], [0.0])
+
+
+def _face_by_face(vertices, faces, xs, eps) -> list[np.ndarray]:
+    """The rule of section_segments one face and one plane at a time, in plain Python: the
+    six candidates (edge k's crossing, interpolated from its end on the - side, then corner
+    k on the plane), a face giving a segment when exactly two are real unless they are an
+    edge on the plane with its third corner on the - side."""
+    out = []
+    for x in xs:
+        segments = []
+        for face in faces:
+            corners = [vertices[i] for i in face]
+            dots = [float(c[0] - x) for c in corners]
+            signs = [0 if abs(d) <= eps else (1 if d > 0 else -1) for d in dots]
+            candidates = []
+            for k in range(3):
+                a, b = k, (k + 1) % 3
+                if signs[a] * signs[b] < 0:
+                    lo, hi = (a, b) if dots[a] <= dots[b] else (b, a)
+                    t = dots[lo] / (dots[lo] - dots[hi])
+                    yz_lo, yz_hi = corners[lo][1:], corners[hi][1:]
+                    candidates.append(yz_lo + t * (yz_hi - yz_lo))
+            candidates += [corners[k][1:] for k in range(3) if signs[k] == 0]
+            if len(candidates) != 2:
+                continue
+            if signs.count(0) == 2 and sum(signs) < 0:
+                continue
+            segments.append(candidates)
+        out.append(np.array(segments, dtype=np.float64).reshape(-1, 2, 2))
+    return out
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.booleans())
+def test_segments_are_bitwise_those_of_the_rule_face_by_face(seed, on_grid):
+    """Property: every segment, bit for bit and in order, is what the rule gives face by
+    face; on a grid of half units the planes run through vertices, edges and whole faces."""
+    rng = np.random.default_rng(seed)
+    if on_grid:
+        vertices = rng.integers(-6, 7, (25, 3)) * 0.5
+        xs = rng.integers(-6, 7, 4) * 0.5
+    else:
+        vertices = rng.uniform(-3, 3, (25, 3))
+        xs = rng.uniform(-3, 3, 4)
+    faces = rng.integers(0, 25, (60, 3))
+    size = float(np.linalg.norm(np.ptp(vertices, axis=0)))
+    got = section_segments(vertices, faces, xs)
+    want = _face_by_face(vertices, faces, xs, 1e-9 * size)
+    for g, w in zip(got, want, strict=True):
+        assert g.shape == w.shape and g.tobytes() == w.tobytes()
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(1, 5000), st.integers(0, 2**31 - 1))
+def test_box_bounds_are_the_least_and_greatest_coordinates(n, seed):
+    """Property: box_bounds gives min(axis=0) and max(axis=0) exactly, for any count
+    (whole blocks of 1024 points and a remainder, or a remainder alone)."""
+    from chainfold.planner.display.slicing import bounding_diagonal, box_bounds
+
+    points = np.random.default_rng(seed).normal(0, 100, (n, 3))
+    low, high = box_bounds(points)
+    np.testing.assert_array_equal(low, points.min(axis=0))
+    np.testing.assert_array_equal(high, points.max(axis=0))
+    assert bounding_diagonal(points) == float(np.linalg.norm(np.ptp(points, axis=0)))
