@@ -12,6 +12,7 @@ import contextlib
 import io
 import sys
 import threading
+import time
 
 import viser
 
@@ -41,6 +42,12 @@ from chainfold.planner.errors import ChainfoldError
 from chainfold.planner.plan_model import DisplaySettings
 
 __all__ = ["WebApp"]
+
+#: How long the re-planner pauses between sending a plan and its fold-time analysis (pure
+#: Python, tens of ms): viser's network thread then takes the interpreter at once to
+#: serialise and send the plan, not after the analysis's switch interval (5 ms,
+#: sys.getswitchinterval); app benchmark: 3-6 ms -> 1 ms from the publish to the tab.
+SEND_FIRST_S = 0.002
 
 
 class WebApp:
@@ -160,8 +167,9 @@ class WebApp:
                 self.view.show_selection(result.plan, selected)
             self.ctx.result_published(result)
         # every message of the new plan is queued: send them now, not at viser's next
-        # window (up to 1/60 s later)
+        # window (up to 1/60 s later), and let the network thread take the interpreter
         self.server.flush()
+        time.sleep(SEND_FIRST_S)
         self._analyse(result)
 
     def _frame(self, result: PlanResult) -> None:
