@@ -8,7 +8,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from chainfold.planner.display.relief import Relief, plan_relief
+from chainfold.planner.display.relief import plan_relief
+from chainfold.planner.plan_figures import Relief
 from chainfold.planner.plan_model import ChainPlan, DisplayPlan
 
 #: The fidelity figures the summary reports, with their names in the table.

@@ -13,10 +13,11 @@ import numpy as np
 import shapely
 
 from chainfold.planner import tolerances as tol
-from chainfold.planner.display.fidelity import ChainFidelity, front_profile, thick_points
+from chainfold.planner.display.fidelity import front_profile, thick_points
 from chainfold.planner.display.strips import seen_region
 from chainfold.planner.lattice.grid import Lattice
 from chainfold.planner.lattice.metrics import sample_polyline
+from chainfold.planner.plan_figures import ChainFidelity
 
 
 def reference_distances(points, cells, lattice: Lattice) -> np.ndarray:
