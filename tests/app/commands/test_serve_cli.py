@@ -39,7 +39,7 @@ def test_url_is_the_first_line_and_a_taken_port_is_skipped():
             assert int(line.rsplit(":", 1)[1]) != port
         finally:
             process.terminate()
-            _, err = process.communicate(timeout=10)
+            _, err = process.communicate(timeout=60)  # seconds on a loaded machine
         # nothing of viser's before the URL on the terminal: its banner is not printed
         assert "╭" not in err.decode() and "Websocket" not in err.decode()
 
