@@ -78,8 +78,9 @@ FILL = 0.9
 #: box's size was moved by the user.
 MOVED_SHARE = 0.02
 #: How close (relative) ``frame``'s distance is to the smallest that holds the points: a
-#: micrometre a metre, in a score of bisection steps (the app frames on every display change).
-FRAME_PRECISION = 1e-6
+#: tenth of a millimetre a metre, in a dozen bisection steps (the app frames on every
+#: display change).
+FRAME_PRECISION = 1e-4
 
 #: Camera reports this soon after the app placed the camera are its echo, not the user.
 ECHO_S = 1.5

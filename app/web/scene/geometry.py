@@ -88,12 +88,14 @@ def chain_quads(chain: ChainPlan, include_spare: bool = True) -> tuple[np.ndarra
     'L' (A, B, B') becomes [A, B, B', A]; 'R' (A, B, A') becomes [A, B, B, A'].
     All particles are gathered in one numpy step from their stacked vertices.
     """
-    keep = [k for k, fold in enumerate(chain.folds) if include_spare or fold != "S"]
+    folds = chain.folds
+    keep = [k for k, fold in enumerate(folds) if include_spare or fold != "S"]
     if not keep:
         return np.zeros((0, 4, 2)), keep
-    points = np.concatenate([np.asarray(v, dtype=np.float64) for v in chain.vertices])
-    starts = np.cumsum([0] + [len(v) for v in chain.vertices[:-1]])
-    rows = np.array([_QUAD_ROWS[chain.folds[k]] for k in keep]) + starts[keep][:, None]
+    points = np.concatenate(chain.vertices, dtype=np.float64)
+    lengths = np.fromiter(map(len, chain.vertices), np.int64, len(chain.vertices))
+    starts = np.cumsum(lengths) - lengths
+    rows = np.array([_QUAD_ROWS[folds[k]] for k in keep]) + starts[keep][:, None]
     return points[rows], keep
 
 
