@@ -325,6 +325,8 @@ def split_at_wall(region, band: Polygon) -> tuple[Polygon, list[Polygon]]:
     polygons = [p for p in shapely.get_parts(region) if isinstance(p, Polygon) and not p.is_empty]
     if isinstance(region, MultiPolygon | Polygon) and not polygons:
         return band, []
+    if len(polygons) == 1:  # the usual region: one polygon, no distances to compare
+        return polygons[0], []
     probe = shapely.Point(band.bounds[0], (band.bounds[1] + band.bounds[3]) / 2)
     distances = [p.distance(probe) for p in polygons]
     home = int(np.argmin(distances))
