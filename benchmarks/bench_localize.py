@@ -296,6 +296,11 @@ def speed_figures(full: bool) -> None:
         )
 
 
+def _doc_sizes(kind: str) -> list[int]:
+    """The N the page's table holds for ``kind``: a run's default."""
+    return [n for k, n in DOC_ROWS if k == kind]
+
+
 def main() -> int:
     args = sys.argv[1:]
     if "--speed" in args:
@@ -305,13 +310,13 @@ def main() -> int:
     sizes = [int(a) for a in args if a != "--firmware"]
     measured = {}
     if not (firmware and sizes):
-        measured["python"] = localize_figures("python", sizes or [30, 84, 160])
+        measured["python"] = localize_figures("python", sizes or _doc_sizes("python"))
     if firmware:
         build = subprocess.run(["make", "-C", str(FIRMWARE)], capture_output=True, text=True)
         if build.returncode != 0:
             print(build.stdout, build.stderr)
             return 1
-        measured["firmware"] = localize_figures("firmware", sizes or [30, 84])
+        measured["firmware"] = localize_figures("firmware", sizes or _doc_sizes("firmware"))
     if all(n in measured.get(kind, {}) for kind, n in DOC_ROWS):
         write_block("localize", localize_table(measured))
     if not sizes:
