@@ -49,12 +49,26 @@ def pages(browser, app):
         page.close()
 
 
+#: What ``_state`` reads, in one round trip to the page (three locator reads per tab and
+#: poll took seconds on a loaded machine): the input of the label "Chains" (as
+#: helpers.number_field finds it), the first "N chains ×" (the summary's), the Undo button.
+_STATE_JS = """() => {
+  const label = [...document.querySelectorAll("label")]
+    .find(l => l.textContent.trim() === "Chains");
+  const flex = label && label.closest("div[class*='mantine-Flex-root']");
+  const input = flex && flex.querySelector("input");
+  const count = document.body.innerText.match(/(\\d+) chains ×/);
+  const undo = [...document.querySelectorAll("button")]
+    .find(b => b.innerText.trim().startsWith("Undo"));
+  return [input ? input.value : null, count ? Number(count[1]) : null,
+          undo ? undo.innerText : ""];
+}"""
+
+
 def _state(page) -> tuple[str, int | None, str]:
     """(the Chains field's text, the summary's chain count, the Undo button's label)."""
-    field = number_field(page, "Chains").input_value()
-    match = re.search(r"(\d+) chains ×", summary_text(page))
-    undo = page.get_by_role("button", name=re.compile(r"^Undo")).first.inner_text()
-    return field, int(match.group(1)) if match else None, undo
+    field, count, undo = page.evaluate(_STATE_JS)
+    return field, count, undo
 
 
 def _agreed(pages, timeout: float = 60.0) -> list[tuple]:
@@ -94,6 +108,9 @@ def _run(step) -> None:
         field.press_sequentially(argument, delay=30)
 
 
+# 20 seeded orders, each waiting for its commit (1.5 s) and its plan in both tabs, and four
+# fresh tabs: 140-280 s under -n 3 on 2 cores at a load of 8-12, too near the suite's 300 s
+@pytest.mark.timeout(600)
 def test_two_tabs_editing_chains_at_once_end_in_step_with_the_plan(browser, app, pages):
     a, b = pages
     for seed in SEEDS:
