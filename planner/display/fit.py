@@ -4,12 +4,12 @@ its N particles (docs/frames.md "Fit").
 The search runs on the actual plans. ``probe(scale, chains)`` places the model at
 ``scale`` times the fit to width and height, sections it by the planes of
 ``chains`` (all chains for None) and plans them by the default planner (whatever
-planner the plan is then made with), returning K_j for each. Sectioning is cheap and K_j grows about linearly with the
-scale, so the search is a safeguarded secant between the largest scale known to fit
-and the smallest known to overflow: it probes only the chains that overflowed at the
-fit to size (the ones at risk), each probe stopping at the first that still
-overflows, and confirms the result on every chain at the end (K_j need not be
-monotonic in the scale; a chain that overflows there joins the chains at risk).
+planner the plan is then made with), returning K_j for each. Sectioning is cheap and
+K_j grows about linearly with the scale, so the search is a safeguarded secant between
+the largest scale known to fit and the smallest known to overflow: it probes only the
+chains that overflowed at the fit to size (the ones at risk), each probe stopping at the
+first that still overflows, and confirms the result on every chain at the end (K_j need
+not be monotonic in the scale; a chain that overflows there joins the chains at risk).
 The scale never drops below FIT_MIN_FILL of the size fit: the model still fills at
 least half the display's width or height, and when even that overflows the plan
 says so rather than shrinking the model to nothing.

@@ -28,9 +28,7 @@ from chainfold.planner.notices import Notice
 from chainfold.planner.plan_figures import LOW_RELIEF_EDGES, Relief
 
 __all__ = [
-    "LOW_RELIEF_EDGES",
     "TYPICAL_PERCENTILE",
-    "Relief",
     "display_relief",
     "plan_relief",
     "relief_warning",

@@ -90,9 +90,9 @@ class PlacedModel:
     coordinates to display mm, centre (3,) of the automatically placed bounding box
     (the pivot of the user's rotation and scale). orientation: the up and front
     chosen (None for an explicit transform). fit: how it was scaled and what binds
-    (None until planned; the budget fit sets it). curves / plan: the chain curves
-    (for ``fill``) and the plan the budget search made at this placement, reused by
-    the later stages when nothing changed in between. silhouette: the depth (mm) when
+    (None until planned; the budget fit sets it). curves: the chain curves (made by
+    ``fill``) the budget search sectioned at this placement, reused by stage 2 when
+    nothing changed in between (None otherwise). silhouette: the depth (mm) when
     vertices and faces are the model's silhouette relief (its outline raised off the
     wall, planner.display.silhouette) and not the model; ``transform`` still places the
     model's file, and model_mm (3,) is then the model's own placed box size.
@@ -396,9 +396,10 @@ def plan_placed(
     progress: Progress | None = None,
     planner: str = DEFAULT_PLANNER,
 ) -> DisplayPlan:
-    """Stage 4 for a placed model: ``plan_chains`` by ``planner``; the source then says how
-    the model was scaled and what binds (the plan's ``fit``, planner.display.fit.FitReport),
-    and the plan carries its visible relief against the model's placed size (``with_relief``)."""
+    """Stage 4 for a placed model: ``plan_chains`` by ``planner``; the plan's ``fit`` then
+    says how the model was scaled and what binds (planner.plan_figures.PlanFit, from the
+    budget search's or the size fit's planner.display.fit.FitReport), and the plan carries
+    its visible relief against the model's placed size (``with_relief``)."""
     plan = plan_chains(curves, settings, source=source, progress=progress, planner=planner)
     if placed is not None and source is not None and placed.fit_mode != "transform":
         report = placed.fit  # the budget fit's, made before any edit

@@ -20,19 +20,14 @@ from chainfold.app.web.design.pipeline import MeshPipeline
 from chainfold.planner.display.chain_plans import plan_chains
 from chainfold.planner.display.design import Design
 from chainfold.planner.display.placement import Placement
-from chainfold.planner.display.relief import (
-    LOW_RELIEF_EDGES,
-    Relief,
-    display_relief,
-    plan_relief,
-    relief_warning,
-)
+from chainfold.planner.display.relief import display_relief, plan_relief, relief_warning
 from chainfold.planner.display.stages import plan_design, plan_display, wall_curves
 from chainfold.planner.display.summary import summarize, summary_table
 from chainfold.planner.files import plan_from_dict, plan_to_dict
 from chainfold.planner.files.models import read_model
 from chainfold.planner.files.project import project_from_dict, project_to_dict
 from chainfold.planner.notices import code_of
+from chainfold.planner.plan_figures import LOW_RELIEF_EDGES, Relief
 from chainfold.planner.plan_model import DisplaySettings
 
 L = 10.0
