@@ -34,7 +34,6 @@ __all__ = [
     "DisplaySummary",
     "all_warnings",
     "miss_rows",
-    "placement_facts",
     "placement_lines",
     "relief_text",
     "summarize",
@@ -192,10 +191,9 @@ def miss_rows(s: DisplaySummary) -> list[tuple[str, float, int]]:
     return rows
 
 
-def placement_facts(plan: DisplayPlan) -> list[tuple[str, str]]:
-    """What the placement chose and why, from the plan's source: (what, why) pairs, e.g.
-    ("up +z", "it stands on a flat base that way"), for the CLI's summary and the app's
-    Model panel alike (each sets them in its own type)."""
+def _placement_facts(plan: DisplayPlan) -> list[tuple[str, str]]:
+    """What the placement chose and why, from the plan's source and fit: (what, why) pairs,
+    e.g. ("up +z", "it stands on a flat base that way")."""
     extra = plan.source.extra if plan.source is not None else {}
     facts = []
     if "ifc" in extra:
@@ -214,4 +212,4 @@ def placement_facts(plan: DisplayPlan) -> list[tuple[str, str]]:
 def placement_lines(plan: DisplayPlan) -> list[str]:
     """The placement facts as summary lines, e.g. "Up +z: it stands on a flat base that
     way" (the CLI's lines after the plan and the app's Summary)."""
-    return [f"{what[0].upper()}{what[1:]}: {why}" for what, why in placement_facts(plan)]
+    return [f"{what[0].upper()}{what[1:]}: {why}" for what, why in _placement_facts(plan)]
