@@ -135,7 +135,8 @@ def frame(
     than the box's, whose far corners can be empty). A degenerate box (a point) is
     grown to 1 mm. Every point projects within ``FILL`` of the free area's half-size
     (checked by ``project``); the distance is the smallest that holds them, to within
-    FRAME_PRECISION of it.
+    FRAME_PRECISION of it (in closed form for a view without a fixed eye height, else by
+    bisection).
     """
     view = View(view)
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
@@ -176,6 +177,11 @@ def frame(
         half = (1.0 - s) * FILL  # the free area spans NDC x in [-1, 1 - 2 s]
         return bool(np.all(np.abs(ndc[:, 0] + s) <= half) and np.all(np.abs(ndc[:, 1]) <= FILL))
 
+    if view not in EYE_Z:  # the view's direction is fixed: the least distance in closed form
+        least = _least_distance(inside - centre, w, right, s, tan_h, np.tan(fov / 2))
+        trial = least * (1 + FRAME_PRECISION / 2)
+        if least > 0 and fits(trial):
+            return pose_at(trial)
     near, far = 0.0, max(size, 1.0)
     while not fits(far):
         far *= 2
@@ -183,6 +189,20 @@ def frame(
         mid = (near + far) / 2
         near, far = (near, mid) if fits(mid) else (mid, far)
     return pose_at(far)
+
+
+def _least_distance(rel, w, right, share: float, tan_h: float, tan_v: float) -> float:
+    """The least distance d at which ``frame``'s pose of a view without a fixed eye height
+    (the eye at centre + right share d tan_h + w d, looking along -w) holds every point,
+    rel (n, 3) from the box's centre, within FILL of the free canvas: along the view a point
+    lies d - rel . w in front of the eye, and its offsets on the canvas from the free area's
+    centre do not change with d, so each point's least d is found in closed form."""
+    up = np.cross(right, -w)
+    along = rel @ w
+    across = np.abs(rel @ right - share * tan_h * along)
+    height = np.abs(rel @ up)
+    half = (1.0 - share) * FILL
+    return float(np.max(along + np.maximum(across / (half * tan_h), height / (FILL * tan_v))))
 
 
 def clip_planes(pose: Pose, points, near_min: float, far_min: float) -> tuple[float, float]:
