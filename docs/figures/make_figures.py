@@ -21,7 +21,8 @@ L = 10.0
 H = L * np.sqrt(3) / 2
 
 FIGURES = {
-    # the contract's first worked case: a straight drop of 2.5 h plans R, L, L, R
+    # the walk's first worked case (docs/planning.md "The walk"): a straight drop of 2.5 h
+    # plans R, L, L, R
     "drop_2_5h": [[10, 0], [10, -2.5 * H]],
     # a curve that passes exactly through lattice vertices and turns on one
     "vertex_hit": [[10, 0], [10, -H], [25, -3 * H], [25, -5 * H]],
