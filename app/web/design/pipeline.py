@@ -2,9 +2,9 @@
 
 The pipeline is the ``Stages`` that ``plan_design`` takes the placed model and the chain
 curves from, so the app plans by the one composition the CLI uses. The placed model is
-cached per (model, placement, adjustment, geometric settings) and
-the chain curves per (the same, fill), so a brush stroke or a change of particles per
-chain neither places nor sections the mesh again. The fit to the particle budget
+cached per (model, placement, adjustment, geometric settings, silhouette depth) and the
+chain curves per (the same, fill), so a brush stroke or a change of particles per chain
+neither places nor sections the mesh again. The fit to the particle budget
 (docs/frames.md "Fit") places by the plans, so with it N and the fill join the
 placed model's key, and its curves come with the placed model. The caches keep the
 entries of the last two models only, so an old upload's mesh is not held here. Each stage
