@@ -482,7 +482,15 @@ def plan_design(
     the app passes its cached ones). ``planner``: "strip" (default) or "paper"
     (planner.display.chain_plans.PLANNERS); it changes the walk only (the fit to the
     particle budget plans by the default).
+
+    The design's silhouette depth is checked against the chains' reach here, before any
+    stage: a cached placed model (made at another N) is no way around the check.
     """
+    if design.silhouette is not None:
+        settings = design.settings
+        ranges.silhouette_depth(settings.particles_per_chain, settings.edge_length).check(
+            design.silhouette
+        )
     report(progress, 0.0, "placing the model")
     placed = stages.placed_model(design)
     curves = stages.curves(design, placed, progress)

@@ -8,6 +8,7 @@ from chainfold.planner.display import stages
 from chainfold.planner.display.design import Design
 from chainfold.planner.display.edits import BrushStroke
 from chainfold.planner.display.placement import Placement
+from chainfold.planner.errors import InputError
 from chainfold.planner.files import plan_to_dict
 from chainfold.planner.files.models import example_names, read_example
 from chainfold.planner.plan_model import DisplaySettings
@@ -99,6 +100,20 @@ def test_a_brush_stroke_survives_a_change_of_particles(model):
         design.with_edit(stroke).with_settings(SETTINGS.with_(particles_per_chain=100))
     )
     assert np.array_equal(more.curves[2], edited.curves[2])
+
+
+def test_a_cached_placement_does_not_let_a_silhouette_deeper_than_the_chains_reach(model):
+    """Fewer particles shorten a chain's reach (planner.ranges.silhouette_depth): the
+    pipeline's cached placed model is no way around the check the CLI and the project
+    reader make, so the app refuses the design as they do."""
+    design = Design(model, Placement(fit="size"), settings=SETTINGS, silhouette=300.0)
+    pipeline = MeshPipeline()
+    pipeline.compute(design)  # 80 particles of 10 mm reach 400 mm
+    fewer = design.with_settings(SETTINGS.with_(particles_per_chain=40))  # 200 mm
+    with pytest.raises(InputError, match="silhouette depth 300"):
+        stages.plan_design(fewer)
+    with pytest.raises(InputError, match="silhouette depth 300"):
+        pipeline.compute(fewer)
 
 
 def test_without_a_model_chains_hang_straight():
