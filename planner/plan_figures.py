@@ -4,8 +4,9 @@ model was fitted and how far it stands out from the wall.
 Frozen holders beside the plan's data (planner.plan_model), computed elsewhere
 (planner.display.fidelity, .fit, .relief). They are typed on the plan objects and become
 JSON objects only in the plan file: ``as_dict`` gives the file's object, ``from_dict`` reads
-it back (docs/plan-file.md "Fidelity", "Source", "Visible relief"). A figure the file rounds
-(to 1e-6 mm) is rounded by ``as_dict``, so a plan read back writes the same text.
+it back (docs/plan-file.md "Fidelity", "Visible relief", and its table's ``source`` row for
+the fit). A figure the file rounds (to 1e-6 mm) is rounded by ``as_dict``, so a plan read
+back writes the same text.
 
 >>> f = ChainFidelity(front_miss_mm=1.5, curve_miss_mm=2.0, thick_miss_mm=None, outside_mm=0.0)
 >>> ChainFidelity.from_dict(f.as_dict()) == f, f.shown_miss_mm
