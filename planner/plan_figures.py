@@ -22,7 +22,15 @@ import numpy as np
 
 from chainfold.planner.errors import InputError
 
-__all__ = ["DECIMALS", "FIT_KEYS", "LOW_RELIEF_EDGES", "ChainFidelity", "PlanFit", "Relief"]
+__all__ = [
+    "DECIMALS",
+    "FIT_KEYS",
+    "LOW_RELIEF_EDGES",
+    "ChainFidelity",
+    "PlanFit",
+    "Relief",
+    "finite_number",
+]
 
 #: The plan file rounds lengths to this many decimals of a mm (a micrometre's thousandth,
 #: far below any tolerance of the lattice).
@@ -40,8 +48,9 @@ def _round(value: float | None) -> float | None:
     return None if value is None else round(float(value), DECIMALS)
 
 
-def _number(value, where: str) -> float:
-    """A finite number read from a plan file; InputError names ``where`` otherwise."""
+def finite_number(value, where: str) -> float:
+    """A finite number read from a plan file (not a bool); InputError names ``where``
+    otherwise (the plan file's reader's rule for every number)."""
     ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
     if not ok:
         raise InputError(f"{where} must be a finite number")
@@ -49,7 +58,7 @@ def _number(value, where: str) -> float:
 
 
 def _optional(value, where: str) -> float | None:
-    return None if value is None else _number(value, where)
+    return None if value is None else finite_number(value, where)
 
 
 @dataclass(frozen=True)
@@ -164,10 +173,10 @@ class PlanFit:
             raise InputError(f"{where}.fit_seen_chains must be a list of chain indices")
         return cls(
             mode=mode,
-            scale=_number(source.get("fit_scale", 1.0), f"{where}.fit_scale"),
+            scale=finite_number(source.get("fit_scale", 1.0), f"{where}.fit_scale"),
             binding=binding,
             note=note,
-            shift_mm=_number(source.get("fit_shift_mm", 0.0), f"{where}.fit_shift_mm"),
+            shift_mm=finite_number(source.get("fit_shift_mm", 0.0), f"{where}.fit_shift_mm"),
             seen_chains=tuple(int(j) for j in seen),
         )
 
@@ -238,14 +247,15 @@ class Relief:
         try:
             model = data.get("model_mm")
             return cls(
-                front_mm=_number(data["front_mm"], "relief.front_mm"),
-                typical_mm=_number(data["typical_mm"], "relief.typical_mm"),
-                straight_mm=_number(data["straight_mm"], "relief.straight_mm"),
+                front_mm=finite_number(data["front_mm"], "relief.front_mm"),
+                typical_mm=finite_number(data["typical_mm"], "relief.typical_mm"),
+                straight_mm=finite_number(data["straight_mm"], "relief.straight_mm"),
                 edge_mm=float(edge_mm),
                 model_mm=None
                 if model is None
                 else tuple(
-                    _number(model[k], f"relief.model_mm.{k}") for k in ("width", "depth", "height")
+                    finite_number(model[k], f"relief.model_mm.{k}")
+                    for k in ("width", "depth", "height")
                 ),
                 silhouette_mm=_optional(data.get("silhouette_mm"), "relief.silhouette_mm"),
                 silhouette_placed_mm=_optional(

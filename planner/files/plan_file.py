@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import re
 from importlib import resources
 
@@ -21,7 +20,14 @@ from chainfold.planner import tolerances as tol
 from chainfold.planner.errors import InputError
 from chainfold.planner.files.plumbing import read_json_as, write_output
 from chainfold.planner.lattice.kinematics import forward
-from chainfold.planner.plan_figures import DECIMALS, FIT_KEYS, ChainFidelity, PlanFit, Relief
+from chainfold.planner.plan_figures import (
+    DECIMALS,
+    FIT_KEYS,
+    ChainFidelity,
+    PlanFit,
+    Relief,
+    finite_number,
+)
 from chainfold.planner.plan_model import (
     FOLDS,
     ROLES,
@@ -339,11 +345,10 @@ def _expect(ok: bool, where: str, what: str) -> None:
 
 
 def _number(value, where: str, positive: bool = False) -> float:
-    ok = isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
-    _expect(ok, where, "must be a finite number")
+    number = finite_number(value, where)
     if positive:
-        _expect(value > 0, where, "must be positive")
-    return float(value)
+        _expect(number > 0, where, "must be positive")
+    return number
 
 
 def _integer(value, where: str, minimum: int = 1) -> int:
