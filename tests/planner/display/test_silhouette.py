@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import shapely
 import trimesh
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from chainfold.planner.display.adjust import Adjust
@@ -69,6 +69,8 @@ def test_two_pieces_and_a_model_edge_on():
     st.lists(st.tuples(st.floats(-100, 100), st.floats(-100, 100)), min_size=3, max_size=12),
     st.floats(0.5, 300.0),
 )
+# a corner 6e-5 mm off its neighbours' line on a 62 mm outline: simplified away
+@example([(0.0, 0.0), (0.0, -62.0), (1.0, 0.0), (-6.103515625e-05, -1.0)], 1.0)
 def test_any_convex_outline_raises_to_its_area_times_the_depth(points, depth):
     hull = shapely.MultiPoint(points).convex_hull
     if hull.geom_type != "Polygon" or hull.area < 1.0:
@@ -77,11 +79,15 @@ def test_any_convex_outline_raises_to_its_area_times_the_depth(points, depth):
     flat = np.column_stack([corners[:, 0], np.zeros(len(corners)), corners[:, 1]])
     fan = np.array([[0, k, k + 1] for k in range(1, len(corners) - 1)])
     shape = outline(flat, fan)
-    assert shape.area == pytest.approx(hull.area, rel=1e-6)
+    # the outline is simplified by a millionth of the model's diagonal: a corner that
+    # close to its neighbours' line may go, which moves the area by at most that
+    # distance times the perimeter
+    diagonal = float(np.hypot(*np.ptp(corners, axis=0)))
+    assert abs(shape.area - hull.area) <= 1e-6 * diagonal * hull.length + 1e-9 * hull.area
     vertices, faces = raised(shape, depth)
     solid = trimesh.Trimesh(vertices, faces, process=False)
     assert solid.is_watertight and solid.is_winding_consistent
-    assert solid.volume == pytest.approx(hull.area * depth, rel=1e-6)
+    assert solid.volume == pytest.approx(shape.area * depth, rel=1e-6)
 
 
 # -- in the pipeline ---------------------------------------------------------------------
