@@ -38,9 +38,10 @@ import numpy as np
 import trimesh
 from timing import CHILD_ENV, best  # noqa: E402  (benchmarks/timing.py)
 
+from chainfold.planner.display.chain_plans import plan_chains
 from chainfold.planner.display.placement import transform_vertices
+from chainfold.planner.display.sections import chain_curves
 from chainfold.planner.display.slicing import section_segments
-from chainfold.planner.display.stages import chain_curves, plan_chains
 from chainfold.planner.files import dumps_plan, load_mesh, plan_to_dict
 from chainfold.planner.files.isolated import load_mesh_isolated
 from chainfold.planner.plan_model import DisplaySettings

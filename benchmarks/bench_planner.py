@@ -153,7 +153,7 @@ def _fold(cell, entry_family: int, exit_family: int) -> str:
     """'L' or 'R' from the cell's orientation and its entry and exit families."""
     down = cell[2] == cell[0] + cell[1]
     # Corner shared by entry and exit edge; left end of the entry edge (derived by hand
-    # from the lattice geometry, independently of planner/lattice.py's table).
+    # from the lattice geometry, independently of planner.lattice.grid's LEFT_RIGHT table).
     opposite = {0: 1, 1: 2, 2: 0} if down else {0: 1, 1: 0, 2: 2}
     corner = 3 - opposite[entry_family] - opposite[exit_family]
     left_end = {True: {0: 0, 1: 1, 2: 2}, False: {0: 2, 1: 1, 2: 0}}[down][entry_family]
