@@ -311,21 +311,52 @@ def uncached(app: WebApp) -> None:
     app.pipeline._curves.clear()
 
 
-def time_change(app, tab, timeline, start, during_check: bool = False) -> dict[str, float]:
+class DryRuns:
+    """When the fix check's dry runs start and end (``MeshPipeline.compute`` in its
+    thread): the "fix check on" row makes its change once one has begun, and says how
+    long the stale one ran on after the change."""
+
+    def __init__(self, app: WebApp) -> None:
+        self.begun = threading.Event()
+        self.ended: list[float] = []
+        compute = app.pipeline.compute
+
+        def watched(*args, **kwargs):
+            if threading.current_thread().name != "chainfold-fix-check":
+                return compute(*args, **kwargs)
+            self.begun.set()
+            try:
+                return compute(*args, **kwargs)
+            finally:
+                self.ended.append(time.perf_counter())
+
+        app.pipeline.compute = watched
+
+
+#: How far into a dry run of the fix check the "fix check on" row makes its change (s).
+INTO_DRY_RUN_S = 0.02
+
+
+def time_change(app, tab, timeline, start, during_check: DryRuns | None = None) -> dict[str, float]:
     """One change: ``start()`` makes it and returns when it was made; ms per stage.
 
     "settle" is the field's message to ``Session.change`` (a typed number is committed
     once it has rested for number_field.SETTLE_S); "total" is from ``Session.change`` to
     the tab's receiving the marker, the target's span; "typed" adds the settle.
-    ``during_check``: made while the fix check of the last plan runs its dry runs (in
-    the background, with the same pipeline), else once it is done."""
+    ``during_check``: made INTO_DRY_RUN_S into a dry run of the fix check of the last
+    plan (in the background, with the same pipeline; its settle time passed), else once
+    the check is done; "stale_ran" is how long that dry run ran on after the change."""
     assert app.wait_idle(120)
     timeline.analysed.wait(120)  # the previous change's fold-time analysis is done
     checker = getattr(app, "fix_checker", None)
-    if checker is not None and not during_check:
+    if checker is not None and during_check is None:
         checker.wait_idle(120)
-    elif during_check:
-        time.sleep(0.05)  # the check's first dry run has begun
+    elif during_check is not None:
+        during_check.begun.clear()  # (the previous check's; this plan's starts after settling)
+        if not during_check.begun.wait(30):
+            raise SystemExit("the fix check of the last plan ran no dry run")
+        time.sleep(INTO_DRY_RUN_S)
+        during_check.ended.clear()
     expected = timeline.arm()
     started = start()
     arrived = tab.wait_for(timeline.marker._impl.uuid, expected)
@@ -343,6 +374,9 @@ def time_change(app, tab, timeline, start, during_check: bool = False) -> dict[s
     out["server_cpu"] = (process - m["change_process"]) * 1000
     if timeline.computed != 1:
         raise SystemExit(f"{timeline.computed} plans were computed for one change")
+    if during_check is not None:
+        ended = during_check.ended[0] if during_check.ended else m["change"]
+        out["stale_ran"] = max(ended - m["change"], 0.0) * 1000
     return out
 
 
@@ -380,6 +414,14 @@ def main() -> int:
     def pitch_change():
         return field_change(pitch, 15.0 + 0.01 * next(counter))()
 
+    def pitch_committed():
+        """The pitch changed as its field commits it (``Session.change``): a typed value
+        waits number_field.SETTLE_S before that, long enough for a dry run to end."""
+        value = 15.0 + 0.01 * next(counter)
+        started = time.perf_counter()
+        app.session.change(lambda d: d.with_settings(d.settings.with_(pitch=value)))
+        return started
+
     cases = {
         # a new value every time: nothing of it planned before
         "particles per chain": lambda: field_change(particles, 120 + next(counter))(),
@@ -398,9 +440,17 @@ def main() -> int:
             base.append(time_change(app, tab, timeline, start)["total"])
         rows[name] = (runs, statistics.median(base))
         breakdown.measure(name, app, tab, timeline, start)
+    check_note = ""
     if getattr(app, "fix_checker", None) is not None:
-        runs = [time_change(app, tab, timeline, pitch_change, True) for _ in range(REPEATS)]
+        dry = DryRuns(app)
+        runs = [time_change(app, tab, timeline, pitch_committed, dry) for _ in range(REPEATS)]
         rows["pitch, fix check on"] = (runs, rows["pitch (re-section)"][1])
+        check_note = (
+            f";\n fix check on: the pitch committed (Session.change) {INTO_DRY_RUN_S * 1000:.0f}"
+            " ms into a dry run of the last plan's fixes (after their settle time,"
+            " fixes.SETTLE_S); that stale dry run ran on for a median "
+            f"{statistics.median(r['stale_ran'] for r in runs):.1f} ms after Session.change"
+        )
     print(f"{'change':20s} {'total ms':>9s} " + " ".join(f"{s:>9s}" for s in STAGES), end="")
     print(f" {'uncached':>9s} {'ratio':>6s}  target    {'settle':>7s} {'typed':>7s}")
     for name, (runs, base) in rows.items():
@@ -418,8 +468,7 @@ def main() -> int:
         "(medians; total: from Session.change to the tab's having it all, the target's span;"
         " uncached: the same change with the memo and caches emptied first;\n settle: the "
         "field's message to Session.change (a typed number is committed once it has rested "
-        "number_field.SETTLE_S); typed: settle + total;\n fix check on: the pitch change "
-        "made while the last plan's fixes are being dry-run)"
+        "number_field.SETTLE_S); typed: settle + total" + check_note + ")"
     )
     heads = ("plan CPU", "scene CPU", "send CPU", "server CPU")
     print(f"\n{'change':20s} " + " ".join(f"{h:>10s}" for h in heads))

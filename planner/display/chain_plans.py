@@ -46,6 +46,10 @@ __all__ = [
 PLANNERS = ("strip", "paper")
 DEFAULT_PLANNER = "strip"
 
+#: progress(fraction 0..1, stage): told how far a plan is, at least once per chain of
+#: every stage that takes more than a few ms (sectioning, the budget search's probes,
+#: the walks, the figures). It may raise to stop the plan there: that is how a stale
+#: dry run is cancelled (planner.display.fix_check); nothing is cached half-made.
 Progress = Callable[[float, str], None]
 
 #: Share of the progress bar taken by slicing and by building the curves; planning takes the rest.
@@ -99,16 +103,18 @@ def plan_chains(
     ]
     _check_cost(items, settings)
     extended, seen = [], []
+    share = (1 - CURVES_END) / (2 * len(items))  # each chain's walk, then its figures
     for j, item in enumerate(items):
-        report(progress, CURVES_END + (1 - CURVES_END) * j / len(items), "planning")
+        report(progress, CURVES_END + share * j, "planning")
         seen.append(_seen(item, settings.edge_length))
         extended.append(_extended_plan(item, settings, planner, seen[-1]))
     n = settings.particles_per_chain
     k_star = max((k for _, k, _ in extended if k <= n), default=0)
-    chains = tuple(
-        _chain_plan(item, plan, k, k_star, settings, notes, shown)
-        for item, (plan, k, notes), shown in zip(items, extended, seen, strict=True)
-    )
+    chains = []
+    for j, (item, (plan, k, notes), shown) in enumerate(zip(items, extended, seen, strict=True)):
+        report(progress, CURVES_END + share * (len(items) + j), "planning")
+        chains.append(_chain_plan(item, plan, k, k_star, settings, notes, shown))
+    chains = tuple(chains)
     report(progress, 1.0, "done")
     notes = {"warnings": list(display_warnings(settings)), "planner": planner, **(extra or {})}
     return DisplayPlan(

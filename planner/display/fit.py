@@ -31,8 +31,10 @@ from chainfold.planner import tolerances as tol
 from chainfold.planner.display.chain_plans import (
     DEFAULT_PLANNER,
     ChainCurve,
+    Progress,
     curve_particle_counts,
 )
+from chainfold.planner.display.chain_plans import report as report_progress
 from chainfold.planner.display.face_spans import FaceSpans
 from chainfold.planner.display.placement import transform_vertices
 from chainfold.planner.display.regions import FillMode
@@ -341,11 +343,16 @@ class BudgetSearch:
     the search runs again with the model shifted across by a fraction of the pitch (a
     plane through a vase's axis or a roof's ridge is its costliest section;
     docs/frames.md "Fit").
+
+    ``progress`` (chain_plans.Progress) is told "fitting to the particle budget" before
+    each chain a probe plans (fraction 0: the search's length is not known beforehand),
+    so a progress that raises stops the search within one chain's sectioning and walk.
     """
 
-    def __init__(self, loaded, placement, frame, settings, fill) -> None:
+    def __init__(self, loaded, placement, frame, settings, fill, progress=None) -> None:
         self.loaded, self.placement, self.frame = loaded, placement, frame
         self.settings, self.fill = settings, fill
+        self.progress: Progress | None = progress
         self.vertices = np.asarray(loaded.mesh.vertices, dtype=np.float64)
         self.faces = np.asarray(loaded.mesh.faces)
         self.xs = settings.chain_x()
@@ -397,6 +404,7 @@ class BudgetSearch:
         fresh = self._curves(scale, [j for j in order if j not in known])
         counts = {}
         for j in order:
+            report_progress(self.progress, 0.0, "fitting to the particle budget")
             if j not in known:
                 curve = next(fresh)
                 known[j] = (curve, self._count(curve))

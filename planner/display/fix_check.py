@@ -31,8 +31,16 @@ Cost: a dry run plans the whole display (about 0.1-1.5 s on the bundled examples
 with the fit to the particle budget, which plans many probes). Candidates are tried in
 order of their estimated cost (chains x particles, times the budget search's probes), the
 first that helps ends its kind, identical designs are planned once, and ``Budget`` bounds
-the whole check (seconds, dry runs); ``cancelled()`` is asked before each dry run so that
-a newer design stops an older check. A dry run started within the budget is finished.
+the whole check (seconds, dry runs). A dry run started within the budget is finished.
+
+Cancelling: ``cancelled()`` is asked before each dry run and before each dry run's fold
+analysis, so that a newer design stops an older check. A dry run in flight is stopped by
+its ``plan_fn``'s own progress callback (planner.display.chain_plans.Progress), which
+every stage of the planner calls at least once per chain (the budget search once per
+chain of each probe): the app's raises once the check is stale, so a stale dry run
+stops within one chain's work (a few ms) and the user's re-plan does not share the
+machine with it (app/web/panels/fixes.py). A fold analysis (``analyse``) once begun is
+finished: it has no such stages.
 
 Pure: the planner and the analysis are injected; the result carries every trial's
 figures so that a reader can say what was tried and why it was refused.
@@ -463,7 +471,8 @@ def checked_fixes(
     analyse : DisplayPlan -> the fold analysis's problems (notices); a fix of a kind the
         analysis reports (ANALYSIS_KINDS) is judged on its dry run's analysis, so those
         kinds are checked only when it is given.
-    cancelled : asked before each dry run; True stops the check (FixCheck.cancelled).
+    cancelled : asked before each dry run and each analysis; True stops the check
+        (FixCheck.cancelled). A dry run in flight stops by ``plan_fn``'s progress.
     Returns FixCheck: per kind its figures, trials and the first fix that helps.
     """
     start = clock()
@@ -515,6 +524,9 @@ def checked_fixes(
             problems = list(all_warnings(after_plan))
             if kind in ANALYSIS_KINDS:
                 if hit[2] is None:
+                    if cancelled():  # an analysis costs about as much as a dry run
+                        stopped, complete = True, False
+                        break
                     index = planned.index(hit)
                     hit = (hit[0], hit[1], list(analyse(after_plan)))
                     planned[index] = hit

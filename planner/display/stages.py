@@ -132,6 +132,7 @@ def place_model(
     fill: FillMode | str = FillMode.BRIDGE,
     relative_scale: float | None = None,
     silhouette: float | None = None,
+    progress: Progress | None = None,
 ) -> PlacedModel:
     """The model placed by ``placement`` (up, front, fit), then moved by ``adjust``.
 
@@ -140,14 +141,22 @@ def place_model(
     so that ``--planner paper`` changes the walk and nothing else, the placement
     included; unless ``relative_scale`` (times the fit to width and height) is given.
     ``silhouette`` (mm, None: off): place the model's silhouette relief of that depth
-    instead (``_silhouette_placed``).
+    instead (``_silhouette_placed``). ``progress``: told of the budget search's probes
+    (chain_plans.Progress; it may raise to stop the search).
     """
     if silhouette is not None:
         ranges.silhouette_depth(settings.particles_per_chain, settings.edge_length).check(
             silhouette
         )
         return _silhouette_placed(
-            loaded, placement, settings, adjust, FillMode.parse(fill), relative_scale, silhouette
+            loaded,
+            placement,
+            settings,
+            adjust,
+            FillMode.parse(fill),
+            relative_scale,
+            silhouette,
+            progress,
         )
     file_vertices = np.asarray(loaded.mesh.vertices, dtype=np.float64)
     faces = np.asarray(loaded.mesh.faces)
@@ -163,7 +172,7 @@ def place_model(
     original, placement = placement, replace(placement, up=turn.up, front=turn.front)
     if placement.fit == "budget" and relative_scale is None:
         fill = FillMode.parse(fill)
-        return _budget_placed(loaded, original, placement, turn, settings, adjust, fill)
+        return _budget_placed(loaded, original, placement, turn, settings, adjust, fill, progress)
     frame = placement_frame(loaded, placement)
     base = frame.matrix(placement, settings, relative_scale or 1.0)
     centre = frame.centre(base)
@@ -179,13 +188,15 @@ def place_model(
     )
 
 
-def _budget_placed(loaded, original, placement, turn, settings, adjust, fill) -> PlacedModel:
+def _budget_placed(
+    loaded, original, placement, turn, settings, adjust, fill, progress=None
+) -> PlacedModel:
     """The budget fit (planner.display.fit.BudgetSearch) of the automatic placement, then
     the user's ``adjust`` on top; for a model with no clear front, the other sides as good
     by their area are tried when the chosen one overflows even at the smallest scale, and
     the first that fits is taken (docs/frames.md "Fit")."""
     frame = placement_frame(loaded, placement)
-    first = BudgetSearch(loaded, placement, frame, settings, fill)
+    first = BudgetSearch(loaded, placement, frame, settings, fill, progress)
     fit = first.run()
     if fit.report.fits:
         return _with_adjust(_fitted(first, fit, turn), adjust, loaded)
@@ -193,7 +204,7 @@ def _budget_placed(loaded, original, placement, turn, settings, adjust, fill) ->
     for front in front_alternatives(loaded, original, turn):
         other = replace(placement, front=front)
         frame = placement_frame(loaded, other)
-        search = BudgetSearch(loaded, other, frame, settings, fill)
+        search = BudgetSearch(loaded, other, frame, settings, fill, progress)
         search.shift = 0.0
         if search.overflows(tol.FIT_MIN_FILL):
             continue  # this side overflows at half size too
@@ -225,7 +236,9 @@ def _fitted(search: BudgetSearch, fit: BudgetFit, turn: Orientation | None) -> P
     )
 
 
-def _silhouette_placed(loaded, placement, settings, adjust, fill, relative_scale, depth):
+def _silhouette_placed(
+    loaded, placement, settings, adjust, fill, relative_scale, depth, progress=None
+):
     """The silhouette relief of ``depth`` mm placed as the model would be (docs/planning.md
     "Silhouette relief"). Its outline is the model's seen from the front once turned (up,
     front), raised ``depth`` mm off the wall at the fit to width and height (the budget
@@ -258,7 +271,7 @@ def _silhouette_placed(loaded, placement, settings, adjust, fill, relative_scale
     vertices, solid, at = raised_frame(loaded, frame, turn.up, turn.front, depth / start)
     relief = replace(loaded, mesh=trimesh.Trimesh(vertices, solid, process=False))
     if placement.fit == "budget" and relative_scale is None:
-        search = BudgetSearch(relief, placement, at, settings, fill)
+        search = BudgetSearch(relief, placement, at, settings, fill, progress)
         fit = search.run()
         if not fit.report.fits and fill is not FillMode.RELIEF:
             fit = search.run_seen(fit.report.shift_mm)
@@ -435,8 +448,9 @@ class Stages:
     pipeline (app/web/design/pipeline.py) overrides the first two with its caches;
     ``plan_display`` the first with a matrix it is given."""
 
-    def placed_model(self, design: Design) -> PlacedModel | None:
-        """The design's model placed in the display frame; None without a model."""
+    def placed_model(self, design: Design, progress: Progress | None = None) -> PlacedModel | None:
+        """The design's model placed in the display frame; None without a model.
+        ``progress``: told of the budget search's probes (it may raise to stop it)."""
         if design.model is None:
             return None
         return place_model(
@@ -446,6 +460,7 @@ class Stages:
             design.adjust,
             fill=design.fill,
             silhouette=design.silhouette,
+            progress=progress,
         )
 
     def curves(
@@ -479,9 +494,10 @@ def plan_design(
     composition of the stages (place, curves, edits, plan, relief).
 
     ``stages``: where the placed model, the curves and the source come from (``Stages``;
-    the app passes its cached ones). ``planner``: "strip" (default) or "paper"
-    (planner.display.chain_plans.PLANNERS); it changes the walk only (the fit to the
-    particle budget plans by the default).
+    the app passes its cached ones). ``progress`` (chain_plans.Progress) is told of every
+    stage; raising from it stops the plan within one chain's work (a stale dry run).
+    ``planner``: "strip" (default) or "paper" (planner.display.chain_plans.PLANNERS); it
+    changes the walk only (the fit to the particle budget plans by the default).
 
     The design's silhouette depth is checked against the chains' reach here, before any
     stage: a cached placed model (made at another N) is no way around the check.
@@ -492,7 +508,7 @@ def plan_design(
             design.silhouette
         )
     report(progress, 0.0, "placing the model")
-    placed = stages.placed_model(design)
+    placed = stages.placed_model(design, progress)
     curves = stages.curves(design, placed, progress)
     curves = edit_curves(curves, design.edits, design.settings)
     source = stages.source(design, placed)
@@ -589,7 +605,7 @@ class _GivenPlacement(Stages):
     def __init__(self, bare: bool) -> None:
         self.bare = bare
 
-    def placed_model(self, design: Design) -> PlacedModel:
+    def placed_model(self, design: Design, progress: Progress | None = None) -> PlacedModel:
         in_file_units = replace(design.model.loaded, unit_scale=1.0)
         return place_model(
             in_file_units,
@@ -598,6 +614,7 @@ class _GivenPlacement(Stages):
             design.adjust,
             fill=design.fill,
             silhouette=design.silhouette,
+            progress=progress,
         )
 
     def source(self, design: Design, placed: PlacedModel | None) -> SourceInfo | None:

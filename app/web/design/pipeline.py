@@ -61,8 +61,9 @@ class MeshPipeline(Stages):
         """The hardware profile every plan is analysed with (docs/mechanics.md)."""
         return self._profile
 
-    def placed_model(self, design: Design) -> PlacedModel | None:
-        """The model placed in the display frame (placement, then the user's adjustment)."""
+    def placed_model(self, design: Design, progress: Progress | None = None) -> PlacedModel | None:
+        """The model placed in the display frame (placement, then the user's adjustment);
+        ``progress`` is told of the budget search's probes (it may raise to stop it)."""
         if design.model is None:
             return None
         # Model and Placement compare (and hash) by identity; the key keeps them alive.
@@ -75,7 +76,7 @@ class MeshPipeline(Stages):
         )
         if design.placement.fit == "budget":
             key += (design.settings.particles_per_chain, design.fill)
-        return self._cached(self._placed, key, lambda: Stages.placed_model(self, design))
+        return self._cached(self._placed, key, lambda: Stages.placed_model(self, design, progress))
 
     def curves(
         self,
@@ -165,9 +166,9 @@ class _Timed(Stages):
         self.seconds = {"place": 0.0, "curves": 0.0}
         self.placed: PlacedModel | None = None
 
-    def placed_model(self, design: Design) -> PlacedModel | None:
+    def placed_model(self, design: Design, progress=None) -> PlacedModel | None:
         start = time.perf_counter()
-        self.placed = self.pipeline.placed_model(design)
+        self.placed = self.pipeline.placed_model(design, progress)
         self.seconds["place"] += time.perf_counter() - start
         return self.placed
 

@@ -1,11 +1,12 @@
 """Checked fixes in the app: the fix of a warning is offered only after a dry run shows it
 helps (planner.display.fix_check), with its figures and an Apply button.
 
-``FixChecker`` runs the check in the background after the plan and its fold analysis are
-shown (never on viser's event loop): a coalescing worker (design.replanner) whose newest
-request wins, and whose running check stops at its next dry run once a newer design is
-asked for. Its dry runs plan with the app's own pipeline (the same caches, so Apply
-re-plans the checked design from them). ``FixPanel`` shows the result in the Summary:
+``FixChecker`` runs the check in the background once the plan and its fold analysis are
+shown and the design has stayed so for ``SETTLE_S`` (never on viser's event loop): a
+coalescing worker (design.replanner) whose newest request wins, and whose running check
+stops within one chain's work once a newer design is asked for. Its dry runs plan with
+the app's own pipeline (the same caches, so Apply re-plans the checked design from
+them). ``FixPanel`` shows the result in the Summary:
 "Fix: Raise Particles per chain to 175: overflows 5 → 0, front miss 66 → 40 mm
 (checked)" and [Apply], or "No checked fix found; try: …".
 """
@@ -13,6 +14,7 @@ re-plans the checked design from them). ``FixPanel`` shows the result in the Sum
 from __future__ import annotations
 
 import threading
+import time
 
 import viser
 
@@ -36,6 +38,10 @@ __all__ = ["FixChecker", "FixPanel", "SLOTS"]
 SLOTS = 3
 #: The longest change an Apply button names (a longer one: "Apply the fix above").
 LABEL = 36
+#: Seconds the shown design must stay as it is before its dry runs start: a user who
+#: changes a setting is likely to change it again, and a change that meets no dry run
+#: plans alone on the machine (docs/app.md "Checked fixes").
+SETTLE_S = 0.4
 
 
 class _Stale(Exception):
@@ -47,10 +53,17 @@ class FixChecker:
     the panels. Create it before the panels that show fixes, so that a new plan reads
     "being checked" from the first moment it is on screen."""
 
-    def __init__(self, ctx: AppContext, pipeline: MeshPipeline, budget: Budget | None = None):
+    def __init__(
+        self,
+        ctx: AppContext,
+        pipeline: MeshPipeline,
+        budget: Budget | None = None,
+        settle_s: float = SETTLE_S,
+    ):
         self.ctx = ctx
         self.pipeline = pipeline
         self.budget = budget or Budget()
+        self.settle_s = settle_s
         self.worker: Replanner[PlanResult, tuple] = Replanner(
             self._check, self._publish, self._failed, name="chainfold-fix-check"
         )
@@ -84,12 +97,26 @@ class FixChecker:
         if shown is not None and self.ctx.fixes_of(shown) is True:
             self.worker.request(shown)
 
+    def _settled(self, result: PlanResult) -> bool:
+        """Wait until ``result``'s design has been shown for ``settle_s`` unchanged (True),
+        or until it is stale (False), looking every 20 ms."""
+        end = time.monotonic() + self.settle_s
+        while not self._stale(result):
+            left = end - time.monotonic()
+            if left <= 0:
+                return True
+            time.sleep(min(left, 0.02))
+        return False
+
     def _check(self, result: PlanResult) -> tuple[PlanResult, FixCheck]:
         def progress(fraction: float, stage: str) -> None:
-            # a dry run stops at its next stage once stale: the user's re-plan goes first
+            # a dry run stops within one chain's work once stale: the user's re-plan goes
+            # first (every stage of the planner reports per chain)
             if self._stale(result):
                 raise _Stale
 
+        if not self._settled(result):
+            return result, FixCheck(result.design, (), 0, 0.0, cancelled=True)
         try:
             check = checked_fixes(
                 result.design,

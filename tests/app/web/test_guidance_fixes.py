@@ -9,6 +9,7 @@ import time
 import pytest
 
 from chainfold.app.web.app import WebApp
+from chainfold.app.web.panels.fixes import SETTLE_S, FixChecker
 from chainfold.app.web.panels.guidance import (
     advice_markdown,
     advise,
@@ -181,8 +182,7 @@ def test_a_newer_design_stops_the_check_of_an_older_one(app):
         def analyse(self, plan):
             return app.pipeline.analyse(plan)
 
-    stand_in = type("Checker", (), {"pipeline": Pipeline(), "budget": app.fix_checker.budget})()
-    stand_in._stale = lambda result: True
+    stand_in = _stand_in(app, Pipeline(), lambda result: True)
     _, stopped = check(stand_in, app.session.result)
     assert stopped.cancelled and planned == []
     assert isinstance(_checked(app), FixCheck)  # the newest design gets its own check
@@ -195,14 +195,54 @@ def test_a_dry_run_in_flight_stops_at_its_next_stage(app):
     """The user's re-plan goes first: a dry run stops once a newer design is asked for."""
     calls = []
 
-    def stale(result) -> bool:  # fresh before the first dry run and its first stage
+    def stale(result) -> bool:  # fresh when settled and before the first dry run
         calls.append(result)
         return len(calls) > 2
 
-    stand_in = type("Checker", (), {"pipeline": app.pipeline, "budget": app.fix_checker.budget})()
-    stand_in._stale = stale
+    stand_in = _stand_in(app, app.pipeline, stale)
     _, stopped = app.fix_checker._check.__func__(stand_in, app.session.result)
     assert stopped.cancelled and len(calls) == 3
+
+
+def _stand_in(app, pipeline, stale, settle_s: float = 0.0):
+    """A FixChecker of ``app`` with ``pipeline`` and ``stale`` (result -> bool) standing in."""
+    checker = type(
+        "Checker",
+        (),
+        {"budget": app.fix_checker.budget, "_settled": FixChecker._settled},
+    )()
+    checker.pipeline, checker._stale, checker.settle_s = pipeline, stale, settle_s
+    return checker
+
+
+def test_the_dry_runs_wait_until_the_design_has_settled(app):
+    """A user changing a setting is likely to change it again: the check's dry runs start
+    once the shown design has stayed for SETTLE_S, and a design changed within it (stale)
+    runs none."""
+    started = []
+
+    class Pipeline:
+        def compute(self, design, progress=None):
+            started.append(time.monotonic())
+            raise InputError("stand-in")
+
+        def analyse(self, plan):
+            return app.pipeline.analyse(plan)
+
+    asked = time.monotonic()
+    check = app.fix_checker._check.__func__
+    _, done = check(_stand_in(app, Pipeline(), lambda r: False, 0.3), app.session.result)
+    assert started and started[0] - asked >= 0.3 and not done.cancelled
+    started.clear()
+    stale_at = asked = time.monotonic()
+    stale_at += 0.1  # the user changes the design 0.1 s after this check was asked for
+
+    def stale(result) -> bool:
+        return time.monotonic() >= stale_at
+
+    _, done = check(_stand_in(app, Pipeline(), stale, 0.3), app.session.result)
+    assert done.cancelled and started == [] and time.monotonic() - asked < 0.3
+    assert SETTLE_S > 0  # the app's own waits
 
 
 def test_a_newer_design_that_fails_to_plan_leaves_the_shown_plan_checked(app, monkeypatch):

@@ -14,6 +14,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from chainfold.planner.display import chain_plans, sections
 from chainfold.planner.display.adjust import Adjust
 from chainfold.planner.display.design import Design
 from chainfold.planner.display.fix_check import (
@@ -188,6 +189,101 @@ def test_a_newer_design_cancels_the_check_before_its_next_dry_run():
     planner = Planner({120: _plan(120, (90, 120, 110), (5.0, 20.0, 12.0))})
     check = checked_fixes(_design(), now, planner, cancelled=lambda: True)
     assert check.cancelled and check.runs == 0 and planner.runs == []
+
+
+def test_a_check_made_stale_by_its_dry_run_runs_no_analysis_of_it():
+    """The fold analysis costs about as much as a dry run: a check made stale while its
+    dry run ran stops before analysing it."""
+    now = _plan(100, (90, 90, 90), (5.0, 5.0, 5.0))
+    problems = [Notice("thread_force", "f", chain=0, f=100.0, limit=30.0)]
+    planner, analysed = Planner({100: now, 51: now}), []
+    check = checked_fixes(
+        _design(),
+        now,
+        planner,
+        analyse=lambda plan: analysed.append(plan) or [],
+        notices=problems,
+        cancelled=lambda: bool(planner.runs),  # a newer design came during the first
+    )
+    assert check.cancelled and len(planner.runs) == 1 and analysed == []
+
+
+class _Stale(Exception):
+    """What the app's progress callback raises once a dry run is stale."""
+
+
+def _stale_from_first(monkeypatch, module, name: str):
+    """Count the calls of ``module.name`` (one chain's unit of a plan's work); the plan is
+    stale from the first on. Returns (calls, a progress that raises _Stale once stale)."""
+    calls, real = [], getattr(module, name)
+
+    def counted(*args, **kwargs):
+        calls.append(name)
+        return real(*args, **kwargs)
+
+    def progress(fraction: float, stage: str) -> None:
+        if calls:
+            raise _Stale
+
+    monkeypatch.setattr(module, name, counted)
+    return calls, progress
+
+
+_OVERFLOWING = DisplaySettings(chains=8, pitch=20.0, height=200.0, particles_per_chain=60)
+
+
+def test_a_stale_budget_search_stops_within_one_chain(head, monkeypatch):
+    """The budget search's probes section and plan many chain curves before the plan's
+    first chain: made stale at its first chain curve, a dry run stops at the next."""
+    design = Design(model=head, placement=Placement(fit="budget"), settings=_OVERFLOWING)
+    calls, progress = _stale_from_first(monkeypatch, sections, "chain_curve")
+    with pytest.raises(_Stale):
+        plan_design(design, progress=progress)
+    assert len(calls) == 1
+
+
+def test_a_stale_plan_stops_within_one_chains_figures(head, monkeypatch):
+    """The chains' figures (fidelity, kinematics) come after every chain's walk: made stale
+    at the first chain's, a dry run stops before the second's."""
+    design = Design(model=head, placement=Placement(fit="size"), settings=_OVERFLOWING)
+    calls, progress = _stale_from_first(monkeypatch, chain_plans, "_chain_plan")
+    with pytest.raises(_Stale):
+        plan_design(design, progress=progress)
+    assert len(calls) == 1
+
+
+def _outcome(check):
+    """A FixCheck without its timings: what was tried (the label says the design: a
+    Placement compares by identity), its figures and verdicts."""
+    kinds = [
+        (
+            k.kind,
+            k.before,
+            k.complete,
+            [(t.candidate.label, t.after, t.helps, t.reason, t.error) for t in k.trials],
+        )
+        for k in check.kinds
+    ]
+    return kinds, check.runs, check.cancelled
+
+
+def test_a_check_not_interrupted_is_the_same_with_the_progress_told(head):
+    """The cancellation points change nothing when nothing cancels: dry runs told their
+    progress (as the app's are) give the same check as without, the budget search's
+    probes told as well. (30 particles overflow every chain even at the budget fit's
+    smallest scale: each dry run is a budget search.)"""
+    settings = replace(_OVERFLOWING, particles_per_chain=30)
+    design = Design(model=head, placement=Placement(fit="budget"), settings=settings)
+    plan = plan_design(design)
+    budget = Budget(seconds=1e9, runs=3)
+    stages: list[str] = []
+
+    def told(d):
+        return plan_design(d, progress=lambda fraction, stage: stages.append(stage))
+
+    plain = checked_fixes(design, plan, plan_design, budget)
+    assert _outcome(checked_fixes(design, plan, told, budget)) == _outcome(plain)
+    assert plain.runs > 0 and "fitting to the particle budget" in stages
 
 
 def test_kinds_of_the_fold_analysis_share_one_lighter_particle():
