@@ -79,6 +79,7 @@ class ModelGizmo:
         self._lock = threading.Lock()
         self._drag: _Drag | None = None
         self._handle = None
+        self._pose: tuple | None = None  # (mode, position, wxyz, size) the handle was drawn at
         self._centre, self._size, self._mode = np.zeros(3), 10.0, GizmoMode.OFF
         self.drags = DragCoalescer(self._preview, self._settle, self._release, self._failed)
         self.mode.on_update(lambda e: self.redraw())
@@ -101,6 +102,12 @@ class ModelGizmo:
         size = float(max(np.max(extent) * 0.35, 10.0))
         if mode is GizmoMode.SCALE:
             wxyz = np.array([1.0, 0.0, 0.0, 0.0])  # a vertical handle in the display frame
+        pose = (mode, tuple(map(float, position)), tuple(map(float, wxyz)), size)
+        with self._lock:
+            if self._handle is not None and self._pose == pose:
+                # a plan that left the handle where it was: re-adding it would rebuild it
+                # in every browser, and lose a drag that starts just then
+                return
         handle = self.ctx.server.scene.add_transform_controls(
             GIZMO_NAME,
             scale=size,
@@ -115,12 +122,12 @@ class ModelGizmo:
         )
         handle.on_update(self._moved)
         with self._lock:
-            self._handle = handle
+            self._handle, self._pose = handle, pose
             self._centre, self._size, self._mode = np.asarray(placed.centre), size, mode
 
     def _remove(self) -> None:
         with self._lock:
-            handle, self._handle = self._handle, None
+            handle, self._handle, self._pose = self._handle, None, None
         if handle is not None:
             handle.remove()
 
@@ -141,6 +148,7 @@ class ModelGizmo:
             if self._drag is not None and not restart:
                 return
             before = self.ctx.session.design
+            self._pose = None  # the browsers' handle moves: the next redraw puts it back
             self._drag = _Drag(
                 before, before.adjust, self._centre, pose.position, self._size, self._mode
             )
@@ -181,3 +189,7 @@ class ModelGizmo:
 
     def _failed(self, error: Exception) -> None:
         self.ctx.notify(None, "Placement not changed", str(error), Tone.ERROR)
+        with self._lock:
+            dragging = self._drag is not None
+        if not dragging:
+            self.redraw()  # the handle goes back to where the model stayed

@@ -203,6 +203,23 @@ def test_a_scale_drag_changes_the_scale_about_the_pivot(app):
     assert app.session.design.adjust == Adjust()
 
 
+def test_a_plan_that_leaves_the_handle_where_it_was_does_not_draw_it_again(app):
+    app.gizmo.mode.value = GizmoMode.MOVE.value
+    app.gizmo.redraw()
+    drawn = app.server.scene.get_handle_by_name("/gizmo")
+    app.gizmo.redraw(app.session.result)  # the same plan shown again
+    assert app.server.scene.get_handle_by_name("/gizmo") is drawn
+    centre = np.asarray(app.session.result.placed.centre)
+    app.gizmo.begin(GizmoPose(centre, np.array([1.0, 0, 0, 0])), restart=True)
+    app.gizmo._drag = None  # a drag that changed nothing (refused, or let go where it began)
+    app.gizmo.redraw(app.session.result)
+    assert app.server.scene.get_handle_by_name("/gizmo") is not drawn  # put back
+    drawn = app.server.scene.get_handle_by_name("/gizmo")
+    app.gizmo.mode.value = GizmoMode.SCALE.value
+    app.gizmo.redraw()  # another mode is another handle
+    assert app.server.scene.get_handle_by_name("/gizmo") is not drawn
+
+
 def test_off_removes_the_gizmo(app):
     app.gizmo.mode.value = GizmoMode.OFF.value
     app.gizmo.redraw()
