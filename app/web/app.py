@@ -189,6 +189,7 @@ class WebApp:
             analysis = self.pipeline.analyse(result.plan)
         except ChainfoldError as error:
             self.ctx.notify(None, "Could not analyse the fold", str(error), Tone.ERROR)
+            self.summary.analysis_failed(result)
             self.fix_checker.worker.request(result)  # the plan's own warnings still checked
             return
         if self.session.replanner.pending:

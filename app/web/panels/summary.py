@@ -10,6 +10,11 @@ from chainfold.app.web.panels.summary_text import low_relief, summary_markdown, 
 from chainfold.planner.errors import InputError
 from chainfold.planner.ranges import silhouette_depth
 
+#: What the Warnings folder says while the fold analysis of a plan without warnings of
+#: its own runs (the analysis may add some).
+ANALYSING_LABEL = "Warnings: the fold is being checked"
+ANALYSING = "The fold is being analysed; its warnings, if any, follow."
+
 __all__ = ["SummaryPanel"]
 
 
@@ -58,7 +63,19 @@ class SummaryPanel:
         if advice:
             self.warnings.content = advice_markdown(advice, check=self.ctx.fixes_of(result))
             self.warnings_folder.label = warnings_label(texts, advice)
+        elif result.analysis is None and self.warnings_folder.visible:
+            # the fold's own warnings follow with its analysis: hiding the folder now would
+            # fold it shut under a user who opened it (viser rebuilds a hidden folder closed)
+            self.warnings.content = ANALYSING
+            self.warnings_folder.label = ANALYSING_LABEL
+            return
         self.warnings_folder.visible = bool(advice)
+
+    def analysis_failed(self, result: PlanResult) -> None:
+        """The fold analysis of the plan on screen failed: the folder holds the plan's
+        own warnings, or goes (no analysis is coming)."""
+        if self.warnings_folder.label == ANALYSING_LABEL:
+            self.warnings_folder.visible = False
 
     def _offer(self, result: PlanResult) -> None:
         """Offer the silhouette relief the low-relief warning suggests (a model flat face-on)."""

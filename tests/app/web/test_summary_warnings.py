@@ -3,11 +3,13 @@ and the fold analysis's problems when the fold is not feasible (panels.guidance.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from types import SimpleNamespace
 
 import pytest
 
 from chainfold.app.web.panels.guidance import advise, warning_texts
+from chainfold.app.web.panels.summary import ANALYSING_LABEL
 from chainfold.app.web.panels.summary_text import summary_markdown, warnings_label
 from chainfold.planner.display.stages import plan_display
 from chainfold.planner.files.models import read_example
@@ -37,3 +39,30 @@ def test_the_summary_and_the_warnings_folder_count_the_same_warnings(plan):
     alone = warning_texts(plan, fine)
     assert f"Warnings: {len(alone)}\n" in summary_markdown("building.stl", plan, fine)
     assert warnings_label(alone, advise(alone)).startswith(f"Warnings: {len(alone)} (")
+
+
+def test_the_warnings_folder_stays_while_the_next_plans_fold_is_analysed(app):
+    """A folder whose warnings all came from the fold analysis was hidden by each re-plan
+    until its analysis came, and viser shows a hidden folder again closed: a user who
+    had opened it saw it fold shut at every change."""
+    result = app.session.result
+    assert not warning_texts(result.plan)  # the wall lines: the plan has no warnings
+    problem = Notice("thread_force", "chain {chain}: too heavy", chain=1, f=9.0, limit=5.0)
+    heavy = SimpleNamespace(feasible=False, problems=[problem], total_time_ms=1000.0)
+    folder = app.summary.warnings_folder
+    app.summary.show(replace(result, analysis=heavy))
+    assert folder.visible and folder.label.startswith("Warnings: 1 (")
+    app.summary.show(replace(result, analysis=None))  # the next plan, its fold pending
+    assert folder.visible and folder.label == ANALYSING_LABEL
+    app.summary.show(replace(result, analysis=heavy))  # ... and its analysis
+    assert folder.visible and folder.label.startswith("Warnings: 1 (")
+    fine = SimpleNamespace(feasible=True, problems=[], total_time_ms=1000.0)
+    app.summary.show(replace(result, analysis=None))
+    app.summary.show(replace(result, analysis=fine))  # nothing to warn of: it goes
+    assert not folder.visible
+    app.summary.show(replace(result, analysis=None))  # a closed-and-hidden folder stays so
+    assert not folder.visible
+    app.summary.show(replace(result, analysis=heavy))
+    app.summary.show(replace(result, analysis=None))
+    app.summary.analysis_failed(result)  # no analysis is coming
+    assert not folder.visible
