@@ -8,7 +8,8 @@ out what is slow to start (README.md "More"):
 - ``owfs``: the OWFS 1-Wire stack (owserver);
 - ``subprocess``: starts a program (the CLI, a virtual chain on a pty, a capped child);
 - ``slow``: in-process tests of more than a few seconds: marked by hand, and every test of
-  the real models (README.md "Testing"; its source names ``MESHES``).
+  the real models (README.md "Testing"; its source names ``MESHES`` or calls
+  ``real_mesh(``, support/meshes.py).
 
 Markers are derived from the test's path, its fixtures and its own source, so a new test
 is placed in its tier without a list to keep.
@@ -54,6 +55,8 @@ SHARED_SCOPES = {"module", "class", "package"}
 #: Under xdist, tests run in this order of their tiers (the rest last), each tier in file
 #: order: the long ones (minutes of simulated localizing, simavr) are spread out first.
 HEAVY_FIRST = ("slow", "firmware", "browser", "subprocess")
+#: What a test's own source names when it reads the real models (support/meshes.py).
+REAL_MODELS = ("MESHES", "real_mesh(")
 #: What a test's own source calls when it starts another program.
 SPAWNS = ("subprocess", "Popen", "virtual_chain(", "run_capped(", "device(", "sys.executable")
 
@@ -95,7 +98,7 @@ def pytest_collection_modifyitems(config, items) -> None:
         source = _source(item)
         if any(token in source for token in SPAWNS):
             item.add_marker(pytest.mark.subprocess)
-        if "MESHES" in source:
+        if any(token in source for token in REAL_MODELS):
             item.add_marker(pytest.mark.slow)
     if hasattr(config, "workerinput"):  # an xdist worker: every worker sorts alike
         _heavy_first(items)
