@@ -77,9 +77,9 @@ FILL = 0.9
 #: A camera differing from the app's last pose by more than this share of the framed
 #: box's size was moved by the user.
 MOVED_SHARE = 0.02
-#: How close (relative) ``frame``'s distance is to the smallest that holds the points: a
-#: tenth of a millimetre a metre, in a dozen bisection steps (the app frames on every
-#: display change).
+#: How close (relative) ``frame``'s distance from the nearest point is to the smallest
+#: that holds the points: a tenth of a millimetre a metre, in a dozen or so bisection
+#: steps (the app frames on every display change).
 FRAME_PRECISION = 1e-4
 
 #: Camera reports this soon after the app placed the camera are its echo, not the user.
@@ -185,7 +185,10 @@ def frame(
     near, far = 0.0, max(size, 1.0)
     while not fits(far):
         far *= 2
-    while far - near > FRAME_PRECISION * far:  # bisection, always on a distance that fits
+    # the precision is relative to the eye's distance from the nearest point, not from the
+    # centre: a deep, narrow box seen end on is framed from just in front of its near face
+    ahead = float(max(((inside - centre) @ w).max(initial=0.0), 0.0))
+    while far - near > FRAME_PRECISION * (far - ahead):  # bisection, on distances that fit
         mid = (near + far) / 2
         near, far = (near, mid) if fits(mid) else (mid, far)
     return pose_at(far)

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from chainfold.app.web.design.pipeline import MeshPipeline
@@ -26,6 +26,8 @@ from .pinhole import box_corners, pinhole
     st.floats(0.8, 2.5),
     st.floats(0.0, 0.4),
 )
+# deep and narrow, seen end on: framed from a millimetre in front of its near face
+@example((0.0, 0.0, 0.0), (1.0, 464.0, 1.0), View.FRONT, 1.0, 0.0)
 def test_the_box_is_whole_large_and_left_of_the_panel(lo, size, view, aspect, share):
     lo = np.array(lo)
     hi = lo + np.array(size)
