@@ -177,17 +177,17 @@ def frame(
         half = (1.0 - s) * FILL  # the free area spans NDC x in [-1, 1 - 2 s]
         return bool(np.all(np.abs(ndc[:, 0] + s) <= half) and np.all(np.abs(ndc[:, 1]) <= FILL))
 
+    # the precision is relative to the eye's distance from the nearest point, not from the
+    # centre: a deep, narrow box seen end on is framed from just in front of its near face
+    ahead = float(max(((inside - centre) @ w).max(initial=0.0), 0.0))
     if view not in EYE_Z:  # the view's direction is fixed: the least distance in closed form
         least = _least_distance(inside - centre, w, right, s, tan_h, np.tan(fov / 2))
-        trial = least * (1 + FRAME_PRECISION / 2)
-        if least > 0 and fits(trial):
+        trial = least + FRAME_PRECISION / 2 * (least - ahead)
+        if least > ahead and fits(trial):
             return pose_at(trial)
     near, far = 0.0, max(size, 1.0)
     while not fits(far):
         far *= 2
-    # the precision is relative to the eye's distance from the nearest point, not from the
-    # centre: a deep, narrow box seen end on is framed from just in front of its near face
-    ahead = float(max(((inside - centre) @ w).max(initial=0.0), 0.0))
     while far - near > FRAME_PRECISION * (far - ahead):  # bisection, on distances that fit
         mid = (near + far) / 2
         near, far = (near, mid) if fits(mid) else (mid, far)

@@ -28,6 +28,7 @@ from .pinhole import box_corners, pinhole
 )
 # deep and narrow, seen end on: framed from a millimetre in front of its near face
 @example((0.0, 0.0, 0.0), (1.0, 464.0, 1.0), View.FRONT, 1.0, 0.0)
+@example((0.0, 0.0, 0.0), (2000.0, 1.0, 1.0), View.SIDE, 1.0, 0.0)  # in closed form
 def test_the_box_is_whole_large_and_left_of_the_panel(lo, size, view, aspect, share):
     lo = np.array(lo)
     hi = lo + np.array(size)
