@@ -515,7 +515,7 @@ def fidelity_against_reference(app: WebApp) -> None:
     fast_ms, got = _median_ms(lambda: [chain_fidelity(*args) for args in calls], cpu=True)
     ref_ms, want = _median_ms(lambda: [reference_fidelity(*args[:4]) for args in calls], 1, True)
     for a, b in zip(got, want, strict=True):
-        assert a.as_dict() == b.as_dict(), (a, b)
+        assert a == b, (a, b)  # the four figures, exactly (as_dict rounds them)
     print(
         f"{'fidelity figures':20s} {fast_ms:9.1f} ms CPU for the {len(calls)} chains of a "
         f"re-section (uncached); the straightforward reference {ref_ms:.1f} ms: ratio "
