@@ -200,7 +200,13 @@ class WebApp:
 
     def _failed(self, error: Exception) -> None:
         self.ctx.notify(None, "Could not plan this design", str(error), Tone.ERROR)
-        self.fix_checker.recheck_shown()
+        shown = self.session.result
+        if shown is not None and shown.analysis is None:
+            # the failed design skipped the shown plan's fold analysis (newer work waited):
+            # the plan stays on screen, so it is analysed now (its Warnings and fixes follow)
+            self._analyse(shown)
+        else:
+            self.fix_checker.recheck_shown()
 
     def _busy(self, busy: bool) -> None:
         self.summary.busy(busy)

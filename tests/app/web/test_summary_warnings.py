@@ -12,6 +12,7 @@ from chainfold.app.web.panels.guidance import advise, warning_texts
 from chainfold.app.web.panels.summary import ANALYSING_LABEL
 from chainfold.app.web.panels.summary_text import summary_markdown, warnings_label
 from chainfold.planner.display.stages import plan_display
+from chainfold.planner.errors import InputError
 from chainfold.planner.files.models import read_example
 from chainfold.planner.notices import Notice
 from chainfold.planner.plan_model import DisplaySettings
@@ -66,3 +67,39 @@ def test_the_warnings_folder_stays_while_the_next_plans_fold_is_analysed(app):
     app.summary.show(replace(result, analysis=None))
     app.summary.analysis_failed(result)  # no analysis is coming
     assert not folder.visible
+
+
+def test_a_plan_whose_analysis_a_failed_design_skipped_is_analysed(app, monkeypatch):
+    """A design asked for while a plan is published skips that plan's fold analysis (the
+    newer plan's comes instead); when the newer design fails to plan, the plan stays shown
+    and is analysed then, so its Warnings folder does not say the fold is being checked
+    for ever (and the forces and fixes get their analysis)."""
+    real_compute, real_show = app.pipeline.compute, app.view.show_plan
+
+    def compute(design, progress=None):
+        if design.settings.particles_per_chain == 33:
+            raise InputError("no plan with 33 particles")
+        return real_compute(design, progress)
+
+    def show_plan(plan):  # a newer design asked for while this plan is published
+        real_show(plan)
+        if plan.display.particles_per_chain == 9:
+            app.session.change(lambda d: d.with_settings(d.settings.with_(particles_per_chain=33)))
+
+    problem = Notice("thread_force", "chain {chain}: too heavy", chain=1, f=9.0, limit=5.0)
+    heavy = SimpleNamespace(feasible=False, problems=[problem], total_time_ms=1000.0)
+    folder = app.summary.warnings_folder
+    app.summary.show(replace(app.session.result, analysis=heavy))  # the folder open
+    assert folder.visible
+    monkeypatch.setattr(app.pipeline, "compute", compute)
+    monkeypatch.setattr(app.view, "show_plan", show_plan)
+    app.session.change(lambda d: d.with_settings(d.settings.with_(particles_per_chain=9)))
+    assert app.wait_idle(60)
+    shown = app.session.result
+    assert app.session.design.settings.particles_per_chain == 33  # asked for, failed
+    assert shown.design.settings.particles_per_chain == 9 and shown.analysis is not None
+    assert not (folder.visible and folder.label == ANALYSING_LABEL)
+    monkeypatch.undo()
+    app.session.undo()
+    app.session.undo()
+    assert app.wait_idle(60)
