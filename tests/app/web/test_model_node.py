@@ -149,3 +149,34 @@ def test_a_chain_a_change_left_as_it_was_is_not_sent_again(server, view):
     for name in names:
         glb = server.scene.get_handle_by_name(name).glb_data
         assert (glb is sent[name]) == (name != "/chains/02")
+
+
+def test_a_chain_s_kept_particles_are_drawn_again_when_its_colouring_changes(server, view):
+    """The drawn particles are kept for a chain of the same pose (its vertices), roles and
+    colouring: a chain that now overflows (coloured by miss), or the other colouring, is
+    drawn in its new colours, though its vertices are the same object."""
+    from dataclasses import replace
+
+    from chainfold.app.web.scene import geometry as geo
+
+    from .synthetic import synthetic_plan
+
+    plan = synthetic_plan(depth=40.0)
+    view.options.color_by = "miss"
+    view.show_plan(plan)
+    name = "/chains/01"
+    sent = server.scene.get_handle_by_name(name).glb_data
+    overflowing = replace(plan.chains[1], status="overflow")
+    assert overflowing.vertices is plan.chains[1].vertices
+    again = replace(plan, chains=(plan.chains[0], overflowing, *plan.chains[2:]))
+    view.show_plan(again)
+    glb = server.scene.get_handle_by_name(name).glb_data
+    assert glb != sent
+    quads, keep = geo.chain_quads(overflowing, include_spare=view.options.spare)
+    colors = geo.chain_colors(overflowing, keep, "miss", plan.edge_length)
+    assert np.array_equal(view._chain_drawn[name][1], colors)
+    view.options.color_by = "fold"
+    view.show_plan(again)  # the same chains, the other colouring
+    colors = geo.chain_colors(overflowing, keep, "fold", plan.edge_length)
+    assert np.array_equal(view._chain_drawn[name][1], colors)
+    assert server.scene.get_handle_by_name(name).glb_data != glb
