@@ -35,6 +35,7 @@ class SummaryPanel:
         self.warnings_folder.visible = False
         self.raise_silhouette.visible = False
         self._suggested: float | None = None
+        self._waiting = False  # the folder holds only "the fold is being checked"
         self.raise_silhouette.on_click(self._raise)
         ctx.on_result(self.show)
         ctx.on_analysis(self.show)
@@ -60,6 +61,7 @@ class SummaryPanel:
         self._offer(result)
         texts = warning_texts(result.plan, result.analysis)
         advice = advise(texts)
+        self._waiting = False
         if advice:
             self.warnings.content = advice_markdown(advice, check=self.ctx.fixes_of(result))
             self.warnings_folder.label = warnings_label(texts, advice)
@@ -68,13 +70,15 @@ class SummaryPanel:
             # fold it shut under a user who opened it (viser rebuilds a hidden folder closed)
             self.warnings.content = ANALYSING
             self.warnings_folder.label = ANALYSING_LABEL
+            self._waiting = True
             return
         self.warnings_folder.visible = bool(advice)
 
     def analysis_failed(self, result: PlanResult) -> None:
         """The fold analysis of the plan on screen failed: the folder holds the plan's
         own warnings, or goes (no analysis is coming)."""
-        if self.warnings_folder.label == ANALYSING_LABEL:
+        if self._waiting:
+            self._waiting = False
             self.warnings_folder.visible = False
 
     def _offer(self, result: PlanResult) -> None:
