@@ -454,7 +454,7 @@ class Stages:
         if design.model is None:
             return None
         return place_model(
-            design.model.loaded,
+            self.loaded(design),
             design.placement,
             design.settings,
             design.adjust,
@@ -462,6 +462,10 @@ class Stages:
             silhouette=design.silhouette,
             progress=progress,
         )
+
+    def loaded(self, design: Design) -> LoadedMesh:
+        """The design's model as ``placed_model`` places it (its units as loaded)."""
+        return design.model.loaded
 
     def curves(
         self, design: Design, placed: PlacedModel | None, progress: Progress | None = None
@@ -605,17 +609,8 @@ class _GivenPlacement(Stages):
     def __init__(self, bare: bool) -> None:
         self.bare = bare
 
-    def placed_model(self, design: Design, progress: Progress | None = None) -> PlacedModel:
-        in_file_units = replace(design.model.loaded, unit_scale=1.0)
-        return place_model(
-            in_file_units,
-            design.placement,
-            design.settings,
-            design.adjust,
-            fill=design.fill,
-            silhouette=design.silhouette,
-            progress=progress,
-        )
+    def loaded(self, design: Design) -> LoadedMesh:
+        return replace(design.model.loaded, unit_scale=1.0)  # the matrix takes file units
 
     def source(self, design: Design, placed: PlacedModel | None) -> SourceInfo | None:
         if not self.bare:
