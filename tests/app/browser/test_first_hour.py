@@ -245,7 +245,9 @@ def test_guidance_warnings_in_plain_words_units_and_a_caution_before_slow_settin
     field = number_field(page, "Chains")
     field.fill("500")
     field.press("Enter")
-    page.get_by_text("This will take a while").first.wait_for()
+    # asked once the text has rested, while the plan in metres may still be re-planning
+    # and its fixes checked: on a loaded machine that took more than the 30 s default
+    page.get_by_text("This will take a while").first.wait_for(timeout=90_000)
     page.get_by_text(re.compile(r"^500 chains × 160 particles = 80,000 particles")).first.wait_for()
     keep = page.get_by_role("button", name="Keep the current settings")
     keep.wait_for()
