@@ -195,9 +195,8 @@ def test_push_without_a_connection_is_refused(app, panel, notes):
     assert panel.state.phase is Phase.DISCONNECTED
 
 
-@pytest.mark.slow
 def test_localize_shows_its_probes_moving_with_an_eta_and_the_status_line(app, panel):
-    _connect(panel, speed="1")  # real time: about 35 probes of 50 ms each (2 x 9 rungs)
+    _connect(panel, speed="10")  # about 35 probes (2 x 9 rungs), ten times real time
     panel.discover()
     assert panel.wait_idle(60)
     assert panel.window.text.content.startswith("Discovered: 18 switches on 2 buses")
