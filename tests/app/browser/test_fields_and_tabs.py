@@ -1,5 +1,5 @@
 """Fields and tabs in a real browser: two tabs editing Chains at once end in step with the
-plan and the undo history (seeded interleavings), a number field refuses "3OO" with a
+plan and the undo history (every order of three edits), a number field refuses "3OO" with a
 notification and keeps its last good value, and clicking a chain opens the Chain inspector.
 
 One server and two pages for the module; every wait is on a condition.
@@ -7,7 +7,7 @@ One server and two pages for the module; every wait is on a condition.
 
 from __future__ import annotations
 
-import random
+import itertools
 import re
 import time
 from pathlib import Path
@@ -19,7 +19,6 @@ from .helpers import canvas_image, chain_pixel, number_field, summary_text
 
 ROOT = Path(__file__).resolve().parents[3]
 MODEL = ROOT / "assets" / "examples" / "pyramid.stl"  # small: a re-plan is quick
-SEEDS = range(20)
 SHOTS = ROOT / "build" / "screenshots"
 
 
@@ -89,43 +88,54 @@ def _agreed(pages, timeout: float = 60.0) -> list[tuple]:
         pages[0].wait_for_timeout(100)
 
 
-def _keystrokes(rng, page, value: int) -> list[tuple]:
-    """A tab's edit as (page, action, argument) steps: emptied, then typed key by key (30 ms
-    apart, a quick typist), or filled at once."""
-    if rng.random() < 0.3:
-        return [(page, "fill", str(value))]
-    return [(page, "clear", None), (page, "type", str(value))]
+#: Every order of the three edits (one per tab and one more): each sequence of three tabs
+#: in which both occur, 2**3 - 2 = 6 of them, so no order is left to chance.
+ORDERS = [o for o in itertools.product((0, 1), repeat=3) if len(set(o)) == 2]
+#: How each edit is made, one pattern per order: "fill" (the text at once) or "type"
+#: (emptied, then typed key by key). The first four rows are a covering array: every two
+#: of the three edits meet in each of fill/fill, fill/type, type/fill and type/type.
+MODES = [
+    ("fill", "fill", "fill"),
+    ("fill", "type", "type"),
+    ("type", "fill", "type"),
+    ("type", "type", "fill"),
+    ("type", "type", "type"),
+    ("type", "fill", "fill"),
+]
+#: The typed values, 3-20 each once (one and two digits mixed): every edit changes the
+#: count in force (8 at the start), and no two edits of the test type the same text.
+VALUES = [(12, 5, 17), (8, 19, 3), (15, 6, 11), (4, 13, 9), (20, 7, 16), (10, 18, 14)]
+#: The orders after which a newly opened tab must show the same (one ends in a fill, one
+#: in typed text; a fresh tab costs a few seconds).
+FRESH_AFTER = (2, 5)
 
 
-def _run(step) -> None:
-    page, action, argument = step
+def _edit(page, mode: str, value: int) -> None:
+    """A tab's edit of Chains: filled at once, or emptied (a key that empties the field:
+    Backspace over the text) and typed key by key, 30 ms apart (a quick typist)."""
     field = number_field(page, "Chains")
-    if action == "fill":
-        field.fill(argument)
-    elif action == "clear":  # (a key that empties the field: Backspace over the text)
-        field.fill("")
+    if mode == "fill":
+        field.fill(str(value))
     else:
-        field.press_sequentially(argument, delay=30)
+        field.fill("")
+        field.press_sequentially(str(value), delay=30)
 
 
-# 20 seeded orders, each waiting for its commit (1.5 s) and its plan in both tabs, and four
-# fresh tabs: 140-280 s under -n 3 on 2 cores at a load of 8-12, too near the suite's 300 s
-@pytest.mark.timeout(600)
+# 6 orders, each waiting for its commit (1.5 s) and its plan in both tabs, and two fresh
+# tabs: 35-40 s alone, more under -n 3 on 2 cores at a load of 8-12
+@pytest.mark.timeout(300)
 def test_two_tabs_editing_chains_at_once_end_in_step_with_the_plan(browser, app, pages):
+    assert sorted(v for case in VALUES for v in case) == list(range(3, 21))
     a, b = pages
-    for seed in SEEDS:
-        rng = random.Random(seed)
-        # one edit per tab and one more, in a seeded order, each right after the other (well
-        # within the time a text rests before it is committed: the edits are concurrent)
-        edits = [(page, rng.randint(3, 20)) for page in (a, b, rng.choice(pages))]
-        rng.shuffle(edits)
+    for case, (order, modes, typed) in enumerate(zip(ORDERS, MODES, VALUES, strict=True)):
+        # the three edits right after each other (well within the time a text rests before
+        # it is committed: the edits are concurrent)
         values = {}
-        for page, value in edits:
-            for step in _keystrokes(rng, page, value):
-                _run(step)
-            values[id(page)] = value  # each tab's last value
+        for tab, mode, value in zip(order, modes, typed, strict=True):
+            _edit(pages[tab], mode, value)
+            values[tab] = value  # each tab's last value
         states = _agreed(pages)
-        if seed % 5 == 4:  # a tab opened now shows the same (every fifth order: it is slow)
+        if case in FRESH_AFTER:  # a tab opened now shows the same
             fresh = browser.new_page()
             try:
                 _open(fresh, app.url)
@@ -133,10 +143,11 @@ def test_two_tabs_editing_chains_at_once_end_in_step_with_the_plan(browser, app,
             finally:
                 fresh.close()
         field, shown, undo = states[0]
-        assert len(set(states)) == 1 and field == str(shown), (seed, values, states)
-        assert re.search(rf"→ {shown}\b", undo), (seed, states)
+        what = (order, modes, typed, states)
+        assert len(set(states)) == 1 and field == str(shown), what
+        assert re.search(rf"→ {shown}\b", undo), what
         # the last change won: one of the values a tab typed, never a mix of the two texts
-        assert shown in values.values(), (seed, values, states)
+        assert shown in values.values(), what
     # the history is the one the tabs showed: Undo in one tab goes back in all of them
     before = int(re.search(r"Undo: Chains (\d+) →", _state(b)[2]).group(1))
     b.get_by_role("button", name=re.compile(r"^Undo")).first.click()
