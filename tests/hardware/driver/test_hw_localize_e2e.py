@@ -10,7 +10,10 @@ from support.firmware import firmware_elf
 from support.hw_helpers import device, read_state, virtual_chain
 
 from chainfold.hardware.driver.localize import ChainBroken
+from chainfold.hardware.driver.probe_heat import PROBE_HEAT_LIMIT
 from chainfold.hardware.driver.session import DeviceSession
+from chainfold.planner.mechanics.electrics import strap_current_ma, strap_current_range_ma
+from chainfold.planner.mechanics.profile import HardwareProfile
 
 
 def url(particles, chains=1, seed=7, extra=""):
@@ -87,14 +90,16 @@ def test_two_chains_in_lockstep_over_a_pty(tmp_path):
     assert json.loads(result.stdout)["chains"] == [c["roms"] for c in truth["chains"]]
 
 
-@pytest.mark.slow  # about 40 s (group) and 110 s (pairwise) with the state file written
+@pytest.mark.slow  # about 2 s (group) and 6 s (pairwise)
 @pytest.mark.parametrize("method", ["group", "pairwise"])
-def test_no_strap_heats_past_a_quarter_of_its_unlock_heat_at_n_160(tmp_path, method):
-    state = tmp_path / "state.json"
-    with DeviceSession(url(160, seed=2, extra=f"&state={state}")) as session:
+def test_no_strap_heats_past_a_quarter_of_its_unlock_heat_at_n_160(method):
+    """The largest chain's heat, read from the simulator's snapshot in process: the content
+    of its state file (hardware/sim/state.py ``snapshot``), without the 41,000 rewrites of
+    that file a pairwise search at N = 160 costs (nine tenths of its time)."""
+    with DeviceSession(url(160, seed=2)) as session:
         session.discover()
         report = session.localize(method, force=True)
-        truth = read_state(state)
+        truth = controller(session).snapshot()
         assert session.chains() == [c["roms"] for c in truth["chains"]]
     peaks = truth["chains"][0]["heat_peak"]
     assert len(peaks) == 160
@@ -102,14 +107,29 @@ def test_no_strap_heats_past_a_quarter_of_its_unlock_heat_at_n_160(tmp_path, met
     assert max(peaks) < 0.25, (max(peaks), report)
 
 
-@pytest.mark.slow  # about 80 s: N = 84 through the firmware in simavr
+@pytest.mark.slow  # about 17 s: N = 30 through the firmware in simavr
 def test_no_strap_heats_past_a_quarter_of_its_unlock_heat_through_the_firmware(tmp_path):
+    """The firmware's probe window is long enough that only the host's pacing
+    (hardware/driver/probe_heat.py) keeps its straps within the limit. N = 30: a strap
+    reaches its steady state within a few dozen probes, so the length of the search does
+    not matter (docs/hardware.md "Heat during localization"; its measured table: the
+    firmware's peaks 0.138 / 0.142 at N = 30, 0.140 / 0.144 at N = 84); N = 160 is the test
+    above's, on the Python controller.
+
+    The pacer bounds each strap at the most current the profile allows; this chain's
+    straps draw the nominal current, and heat from cold scales with the current squared
+    (planner.mechanics.thermal ``steady_heat``), so paced they stay within the limit times
+    (nominal / most)^2 (0.203). Unpaced they reach 0.235 at N = 30 (0.245 at N = 84): the
+    plain 0.25 alone would not tell."""
     elf = str(firmware_elf())
-    options = ("--particles", "84", "--speed", "max", "--seed", "2", "--firmware", elf)
+    options = ("--particles", "30", "--speed", "max", "--seed", "2", "--firmware", elf)
     with virtual_chain(tmp_path, *options) as (pty, state_file), DeviceSession(pty) as session:
         session.discover()
         session.localize("group", force=True)
         truth = read_state(state_file)
         assert session.chains() == [c["roms"] for c in truth["chains"]]
     peaks = truth["chains"][0]["heat_peak"]
-    assert len(peaks) == 84 and 0.0 < max(peaks) < 0.25, max(peaks)
+    assert len(peaks) == 30 and 0.0 < max(peaks) < PROBE_HEAT_LIMIT == 0.25, max(peaks)
+    profile = HardwareProfile()
+    paced = PROBE_HEAT_LIMIT * (strap_current_ma(profile) / strap_current_range_ma(profile)[1]) ** 2
+    assert max(peaks) <= paced, (max(peaks), paced)
