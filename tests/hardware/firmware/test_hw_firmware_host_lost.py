@@ -17,7 +17,14 @@ import time
 
 import pytest
 import serial
-from support.hw_helpers import RawLink, device, read_state, virtual_chain, write_fold_plan
+from support.hw_helpers import (
+    RawLink,
+    device,
+    profile_from_truth,
+    read_state,
+    virtual_chain,
+    write_fold_plan,
+)
 from test_hw_firmware_e2e import FOLDS, _start_fold, _wait_for, particles, safe
 
 pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="needs POSIX signals")
@@ -37,12 +44,12 @@ def _holds_for(state, condition, seconds: float) -> bool:
 
 
 def _kill_mid_fold(pty: str, state, tmp_path, condition, delay: float = 0.0) -> float:
-    """Localize, start a fold, SIGKILL its host once ``condition(state)`` has held for
-    ``delay`` s (in a run's power phase: the localization is done before, and the order
-    check's short probes do not last); the real time of the kill."""
+    """Start a fold with the chains' true order (the state file's: no localization, which
+    at real speed costs seconds), SIGKILL its host once ``condition(state)`` has held for
+    ``delay`` s (in a run's power phase: the order check's short probes do not last); the
+    real time of the kill."""
     plan = write_fold_plan(tmp_path / "plan.json", FOLDS)
-    profile = tmp_path / "device.json"
-    assert device(pty, "--device-profile", str(profile), "localize").returncode == 0
+    profile = profile_from_truth(state, tmp_path / "device.json")
     host = _start_fold(pty, plan, profile)
     try:
         while not _holds_for(state, condition, delay):
