@@ -10,6 +10,7 @@ server has a fixed port, so workers never meet. How a test waits: tests/app/brow
 
 from __future__ import annotations
 
+import json
 import os
 import select
 import subprocess
@@ -88,11 +89,21 @@ class Server:
                 self.process.wait()
 
 
+#: The profile's preferences: no network prediction. Chromium otherwise opens a spare
+#: connection to the server ahead of need and leaves it idle; the server's websocket
+#: library then waits for that connection's handshake when it stops, and viser gives up
+#: only after 6 s (1 + 5 s of joins): 6 s of every test's teardown, for nothing.
+PREFERENCES = {"net": {"network_prediction_options": 2}}  # 2: never
+
+
 @pytest.fixture(scope="session")
 def browser(tmp_path_factory):
+    profile = tmp_path_factory.mktemp("chromium-profile")
+    (profile / "Default").mkdir()
+    (profile / "Default" / "Preferences").write_text(json.dumps(PREFERENCES))
     with sync_api.sync_playwright() as playwright:
         context = playwright.chromium.launch_persistent_context(
-            user_data_dir=str(tmp_path_factory.mktemp("chromium-profile")),
+            user_data_dir=str(profile),
             executable_path=str(CHROMIUM),
             headless=True,
             args=CHROMIUM_ARGS,

@@ -71,7 +71,9 @@ def test_localize_shows_moving_progress_and_the_stop_stays_in_view(server, page,
     assert _in_view_and_on_top(page, stop)
     assert stop.is_disabled()  # nothing to stop before a device is connected
     page.get_by_text("Device", exact=True).click()
-    choose(page, "Virtual speed", "1")  # real time: localize takes seconds
+    # 10 simulated ms per real ms: localize is paced over 3-4 s here (33 s at 1, the
+    # paper's real timing), some 15 samples of its moving line; the point is that it moves
+    choose(page, "Virtual speed", "10")
     page.get_by_role("button", name="Connect", exact=True).click()
     page.get_by_text(re.compile(r"Device:.*· idle")).first.wait_for()
     page.get_by_role("button", name="Discover", exact=True).click()
@@ -96,7 +98,7 @@ def test_localize_shows_moving_progress_and_the_stop_stays_in_view(server, page,
             seen.append(texts[0])
             if len(seen) == 3:
                 page.screenshot(path=str(tmp_path / "localizing.png"))
-        page.wait_for_timeout(400)  # the poll: samples of the line as localizing goes on
+        page.wait_for_timeout(200)  # the poll: samples of the line as localizing goes on
     counts = [int(re.match(r"Localizing: (\d+)", t).group(1)) for t in seen]
     assert len(set(counts)) >= 3 and counts == sorted(counts), seen
     assert any("left" in t for t in seen), seen
