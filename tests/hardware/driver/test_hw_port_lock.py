@@ -14,7 +14,14 @@ import subprocess
 import time
 
 import pytest
-from support.hw_helpers import CLI, device, read_state, virtual_chain, write_fold_plan
+from support.hw_helpers import (
+    CLI,
+    device,
+    profile_from_truth,
+    read_state,
+    virtual_chain,
+    write_fold_plan,
+)
 
 from chainfold.hardware.driver.client import Controller
 from chainfold.hardware.driver.port_lock import PortBusy, PortLock
@@ -52,13 +59,17 @@ def _motor_running(state_file) -> bool:
 
 def test_status_during_a_fold_is_refused_naming_the_folding_process(tmp_path):
     plan = write_fold_plan(tmp_path / "plan.json", ["RLLRS", "LLRRS"])
-    # real time (speed 1): the fold takes seconds, long enough to be interrupted
+    # real time (speed 1): the fold's four runs take seconds, long enough to be interrupted;
+    # the chains' true order given (no localization first: it would add seconds)
     with virtual_chain(tmp_path, "--chains", "2", "--particles", "5", "--speed", "1") as (
         pty,
         state_file,
     ):
+        profile_from_truth(state_file, tmp_path / "device.json")
+        command = f"device --port {pty} --device-profile device.json fold"  # in tmp_path
         folding = subprocess.Popen(
-            [*CLI, "device", "--port", pty, "fold", str(plan)],
+            [*CLI, *command.split(), str(plan)],
+            cwd=tmp_path,
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
@@ -77,7 +88,7 @@ def test_status_during_a_fold_is_refused_naming_the_folding_process(tmp_path):
         assert refused.returncode == 2, refused.stderr
         lines = refused.stderr.strip().splitlines()
         assert len(lines) == 1 and "Traceback" not in refused.stderr
-        assert f"in use by pid {folding.pid} (chainfold device --port {pty} fold" in lines[0]
+        assert f"in use by pid {folding.pid} (chainfold {command}" in lines[0]
     # the first fold was not disturbed: it finished, and the display holds the plan
     assert folding.returncode == 0, err
     assert [c["particles"] for c in truth["chains"]] == [list("RLLRS"), list("LLRRS")]
