@@ -15,10 +15,12 @@ import pytest
 from support.hw_helpers import (
     CLI,
     device,
+    profile_from_truth,
     read_state,
     start_fold,
     virtual_chain,
     wait_for_run,
+    wait_for_state,
     write_fold_plan,
 )
 
@@ -38,7 +40,7 @@ def test_a_signal_mid_fold_leaves_the_motor_off_and_the_bus_in_data_mode(tmp_pat
         pty,
         state_file,
     ):
-        assert device(pty, "--device-profile", str(profile), "localize").returncode == 0
+        profile_from_truth(state_file, profile)  # the true order: no localization first
         fold = _start_fold(pty, plan, profile)
         wait_for_run(fold)
         time.sleep(0.2)
@@ -69,7 +71,8 @@ def test_a_device_that_dies_mid_fold_ends_the_fold_with_one_line(tmp_path):
     )
     try:
         pty = sim.stdout.readline().strip()
-        assert device(pty, "--device-profile", str(profile), "localize").returncode == 0
+        wait_for_state(state, lambda truth: True)  # written as the simulator starts
+        profile_from_truth(state, profile)  # the true order: no localization first
         fold = _start_fold(pty, plan, profile)
         wait_for_run(fold)
         sim.kill()
