@@ -18,7 +18,14 @@ import subprocess
 import time
 
 import pytest
-from support.hw_helpers import CLI, device, read_state, virtual_chain, write_fold_plan
+from support.hw_helpers import (
+    CLI,
+    device,
+    profile_from_truth,
+    read_state,
+    virtual_chain,
+    write_fold_plan,
+)
 
 pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGTERM"), reason="needs POSIX signals")
 
@@ -62,10 +69,10 @@ def test_discover_localize_fold_a_mixed_plan_and_unfold(tmp_path, elf):
 
 def test_an_emergency_stop_mid_fold_leaves_motor_and_power_off(tmp_path, elf):
     plan = write_fold_plan(tmp_path / "plan.json", FOLDS)
-    profile = tmp_path / "device.json"
     # 4x real time: the runs last long enough to be interrupted while the motor winds
     options = ("--chains", "2", "--particles", "5", "--speed", "4")
     with virtual_chain(tmp_path, "--firmware", elf, *options) as (pty, state):
+        profile = profile_from_truth(state, tmp_path / "device.json")  # no localization first
         fold = _start_fold(pty, plan, profile)
         try:
             _wait_for(state, lambda t: t["motor"] == "fold", fold)
