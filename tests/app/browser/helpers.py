@@ -25,16 +25,26 @@ T = TypeVar("T")
 CHAIN_COLORS = np.array([(232, 118, 36), (38, 110, 214)], dtype=float)
 
 
-def open_app(page, url: str, summary_text: str | None = None) -> None:
-    """Load the app and wait until the first plan is in the summary."""
-    page.goto(url)
-    page.get_by_text("Summary").first.wait_for()
-    page.get_by_text("chains ×").first.wait_for(timeout=60_000)
-    if summary_text:
-        page.get_by_text(summary_text).first.wait_for(timeout=60_000)
-    # The app sends the scene before the summary (one websocket, in order): once the
-    # summary shows, the meshes are in; wait until they are drawn and the camera is still.
-    wait_for_scene(page)
+def open_app(page, url: str, summary_text: str | None = None, *, scene: bool = True) -> None:
+    """Load the app and wait until the first plan is in the summary (and, with ``scene``,
+    drawn: a test that never looks at the canvas can leave it drawing)."""
+    open_apps([page], url, summary_text, scene=scene)
+
+
+def open_apps(pages, url: str, summary_text: str | None = None, *, scene: bool = True) -> None:
+    """``open_app`` for several pages at once: all are loaded before any is waited for,
+    so their loads overlap each other and the server's first plan."""
+    for page in pages:
+        page.goto(url)
+    for page in pages:
+        page.get_by_text("Summary").first.wait_for()
+        page.get_by_text("chains ×").first.wait_for(timeout=60_000)
+        if summary_text:
+            page.get_by_text(summary_text).first.wait_for(timeout=60_000)
+        # The app sends the scene before the summary (one websocket, in order): once the
+        # summary shows, the meshes are in; wait until they are drawn and the camera is still.
+        if scene:
+            wait_for_scene(page)
 
 
 def wait_until(

@@ -7,7 +7,7 @@ import re
 import time
 from pathlib import Path
 
-from .helpers import number_field, open_app, summary_text, upload
+from .helpers import number_field, open_app, open_apps, summary_text, upload
 
 ASSETS = Path(__file__).resolve().parents[3] / "assets" / "examples"
 
@@ -35,7 +35,7 @@ def test_two_browsers_changing_chains_at_once_agree_with_the_plan(server, browse
     try:
         for page in pages:
             page.set_default_timeout(30_000)
-            open_app(page, app.url, "8 chains")
+        open_apps(pages, app.url, "8 chains", scene=False)  # fields and summaries only
         for trial, values in enumerate([("33", "11"), ("7", "19"), ("14", "9"), ("5", "27")]):
             fields = [number_field(p, "Chains") for p in pages]
             for field, value in zip(fields, values, strict=True):
@@ -58,6 +58,11 @@ def test_two_browsers_changing_chains_at_once_agree_with_the_plan(server, browse
             page.close()
 
 
+def _shows_upload(page) -> bool:
+    """Whether ``page`` shows the uploaded model's plan (its summary names pyramid.stl)."""
+    return page.evaluate("() => document.body.innerText.includes('pyramid.stl')")
+
+
 def test_a_new_browser_sees_no_stale_upload_notification(server, browser):
     app = server("--chains", "4")
     first = browser.new_page()
@@ -65,18 +70,23 @@ def test_a_new_browser_sees_no_stale_upload_notification(server, browser):
     try:
         first.set_default_timeout(30_000)
         late.set_default_timeout(30_000)
-        open_app(first, app.url)
+        open_app(first, app.url, scene=False)
         upload(first, "Upload model", ASSETS / "pyramid.stl")
         first.get_by_text("Loaded pyramid.stl").first.wait_for()
         first.wait_for_timeout(3000)  # past the grace period of the upload's acknowledgements
         late.goto(app.url)
+        # A replayed notification comes with the messages a new client is sent first, in
+        # order: the upload's acknowledgements before the uploaded model's plan. So watch
+        # until the late page shows that plan, and a second more for the notification to
+        # be drawn (it shows at once).
         stale = []
-        deadline = time.monotonic() + 8.0  # a replayed notification would show at once
-        while time.monotonic() < deadline:
+        deadline = None
+        while deadline is None or time.monotonic() < deadline:
             stale += late.get_by_text(re.compile("Uploading")).all_inner_texts()
+            if deadline is None and _shows_upload(late):
+                deadline = time.monotonic() + 1.0
             late.wait_for_timeout(100)  # the poll of a real-time window
         assert stale == []
-        open_app(late, app.url)
         assert number_field(late, "Chains").input_value() == "4"
     finally:
         first.close()
