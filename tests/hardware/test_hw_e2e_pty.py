@@ -9,7 +9,14 @@ import signal
 import threading
 
 import pytest
-from support.hw_helpers import device, make_plan, read_state, virtual_chain, write_fold_plan
+from support.hw_helpers import (
+    device,
+    make_plan,
+    profile_from_truth,
+    read_state,
+    virtual_chain,
+    write_fold_plan,
+)
 
 from chainfold.hardware.driver.session import DeviceSession
 from chainfold.hardware.errors import EmergencyStopped
@@ -176,14 +183,16 @@ def test_virtual_chain_refuses_a_bad_fault_with_exit_2():
 
 
 def test_unfold_in_a_new_process_releases_every_folded_particle(tmp_path, controller):
-    """The new process knows nothing of the fold: the device's encoder sizes the release."""
+    """The new process knows nothing of the fold: the device's encoder sizes the release.
+    The fold starts from the chains' true order (the state file's): localizing is not
+    this test's business (test_localize_gives_the_ground_truth_order's)."""
     folds = "RLLRRLLRRLLRRLLS"
     plan = write_fold_plan(tmp_path / "plan.json", [folds])
-    profile = tmp_path / "device.json"
     with virtual_chain(tmp_path, "--particles", str(len(folds)), *FAST, *controller) as (
         pty,
         state_file,
     ):
+        profile = profile_from_truth(state_file, tmp_path / "device.json")
         folded = device(pty, "--device-profile", str(profile), "fold", str(plan))
         assert folded.returncode == 0, folded.stderr
         assert read_state(state_file)["chains"][0]["particles"] == list(folds)
