@@ -124,13 +124,17 @@ def test_a_stuck_strap_ends_the_fold_with_exit_3_and_everything_off(tmp_path, el
 
 
 def test_a_fold_through_two_percent_corrupt_bytes_completes(tmp_path, elf):
+    """The fold (discovery, the order check, the runs) through the noise, from the chains'
+    true order: a localization first would triple the time (the firmware localizes through
+    noise in test_hw_e2e_pty.py's line-noise test)."""
     plan = write_fold_plan(tmp_path / "plan.json", FOLDS)
     fault = ("--fault", "corrupt:0.02")
     with virtual_chain(tmp_path, "--firmware", elf, *FAST, *fault, "--seed", "2") as (
         pty,
         state,
     ):
-        result = device(pty, "fold", str(plan), timeout=180)
+        profile = profile_from_truth(state, tmp_path / "device.json")
+        result = device(pty, "--device-profile", str(profile), "fold", str(plan), timeout=180)
         truth = read_state(state)
     assert result.returncode == 0, result.stderr
     assert particles(truth) == FOLDS and safe(truth)
