@@ -14,7 +14,8 @@ import os
 from pathlib import Path
 
 from chainfold.hardware.protocol import PROTOCOL_VERSION, BusMode, MotorMode
-from chainfold.planner.files.plumbing import read_json, write_text
+from chainfold.planner.errors import InputError
+from chainfold.planner.files.plumbing import read_json
 
 __all__ = ["StateFileWriter", "read_state", "snapshot"]
 
@@ -50,18 +51,30 @@ def snapshot(
 class StateFileWriter:
     """Writes a snapshot to ``path`` through a temporary file and ``os.replace``.
 
-    A reader never sees a half-written file; an unchanged snapshot is not rewritten.
+    A reader never sees a half-written file; an unchanged snapshot is not rewritten. A
+    localization rewrites it after every command (41,000 times for a pairwise search at
+    N = 160), so a write is kept to one compact ``json.dumps`` (the C encoder: an indent
+    takes the pure-Python one, 4x slower), one open, one write and one rename of a
+    temporary name of this writer's own: 0.3 ms instead of the 0.64 ms that
+    ``plumbing.write_text`` (new names, permissions, links: a user's output) takes.
     """
 
     def __init__(self, path: str | os.PathLike) -> None:
         self.path = Path(path)
+        self._tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.{id(self)}.tmp")
         self._last: str | None = None
 
     def __call__(self, snapshot: dict) -> None:
-        text = json.dumps(snapshot, indent=1)
+        text = json.dumps(snapshot)
         if text == self._last:
             return
-        write_text(self.path, text)
+        try:
+            with open(self._tmp, "w", encoding="utf-8") as handle:
+                handle.write(text)
+            os.replace(self._tmp, self.path)
+        except OSError as error:
+            self._tmp.unlink(missing_ok=True)
+            raise InputError(f"{self.path}: cannot write: {error.strerror or error}") from None
         self._last = text
 
 
