@@ -10,6 +10,7 @@ import select
 import signal
 import subprocess
 import sys
+import tempfile
 import termios
 import threading
 import time
@@ -88,10 +89,25 @@ def profile_from_truth(state_file: Path, path: Path) -> Path:
     return path
 
 
+#: A folder in memory, where the machine has one: the simulator rewrites its state file on
+#: every change (thousands of times in a noisy or long run), six times faster there than
+#: on a disk.
+RAM_DIR = Path("/dev/shm")
+
+
 @contextlib.contextmanager
 def virtual_chain(tmp_path: Path, *options: str):
-    """``chainfold virtual-chain`` in its own process; yields (pty path, state file)."""
-    state = tmp_path / f"state-{time.monotonic_ns()}.json"
+    """``chainfold virtual-chain`` in its own process; yields (pty path, state file).
+    The state file lives in RAM_DIR when it exists (removed afterwards), else in
+    ``tmp_path``."""
+    with contextlib.ExitStack() as stack:
+        folder = tmp_path
+        if RAM_DIR.is_dir() and os.access(RAM_DIR, os.W_OK):
+            folder = Path(stack.enter_context(tempfile.TemporaryDirectory(dir=RAM_DIR)))
+        yield from _virtual_chain(folder / f"state-{time.monotonic_ns()}.json", options)
+
+
+def _virtual_chain(state: Path, options: tuple[str, ...]):
     process = subprocess.Popen(
         [*CLI, "virtual-chain", "--state-file", str(state), *options],
         stdout=subprocess.PIPE,
