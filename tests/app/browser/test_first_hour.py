@@ -250,7 +250,10 @@ def test_guidance_warnings_in_plain_words_units_and_a_caution_before_slow_settin
     # asked once the text has rested, while the plan in metres may still be re-planning
     # and its fixes checked: on a loaded machine that took more than the 30 s default
     page.get_by_text("This will take a while").first.wait_for(timeout=90_000)
-    page.get_by_text(re.compile(r"^500 chains × 160 particles = 80,000 particles")).first.wait_for()
+    # the dialog's text comes in a message after its title's: once it showed more than 30 s
+    # after the title, in a run of this folder at a load of 2-3
+    caution = re.compile(r"^500 chains × 160 particles = 80,000 particles")
+    page.get_by_text(caution).first.wait_for(timeout=90_000)
     keep = page.get_by_role("button", name="Keep the current settings")
     keep.wait_for()
     page.screenshot(path=str(tmp_path / "caution.png"))
