@@ -95,19 +95,21 @@ ORDERS = [o for o in itertools.product((0, 1), repeat=3) if len(set(o)) == 2]
 #: (emptied, then typed key by key). The first four rows are a covering array: every two
 #: of the three edits meet in each of fill/fill, fill/type, type/fill and type/type.
 MODES = [
-    ("fill", "fill", "fill"),
-    ("fill", "type", "type"),
-    ("type", "fill", "type"),
-    ("type", "type", "fill"),
-    ("type", "type", "type"),
     ("type", "fill", "fill"),
+    ("fill", "fill", "type"),  # a, b, a as seed 14 of the seeded test that found the race
+    ("fill", "type", "fill"),
+    ("type", "type", "type"),
+    ("fill", "type", "type"),
+    ("type", "type", "fill"),
 ]
 #: The typed values, 3-20 each once (one and two digits mixed): every edit changes the
-#: count in force (8 at the start), and no two edits of the test type the same text.
-VALUES = [(12, 5, 17), (8, 19, 3), (15, 6, 11), (4, 13, 9), (20, 7, 16), (10, 18, 14)]
-#: The orders after which a newly opened tab must show the same (one ends in a fill, one
-#: in typed text; a fresh tab costs a few seconds).
-FRESH_AFTER = (2, 5)
+#: count in force (8 at the start), and a count left from an earlier order can never pass
+#: for one the tabs typed. The second row is seed 14's (on the code before the fix it
+#: ended on 110 chains, a mix of two texts: docs/app.md "Browser tests").
+VALUES = [(12, 5, 17), (19, 10, 11), (8, 3, 15), (6, 13, 4), (20, 7, 16), (9, 18, 14)]
+#: The orders after which a newly opened tab must show the same (one ends in typed text,
+#: one in a fill; a fresh tab costs a few seconds).
+FRESH_AFTER = (1, 5)
 
 
 def _edit(page, mode: str, value: int) -> None:
