@@ -80,12 +80,13 @@ def test_a_new_browser_sees_no_stale_upload_notification(server, browser):
         # until the late page shows that plan, and a second more for the notification to
         # be drawn (it shows at once).
         stale = []
-        deadline = None
-        while deadline is None or time.monotonic() < deadline:
+        deadline, loaded = time.monotonic() + 30.0, False
+        while time.monotonic() < deadline:
             stale += late.get_by_text(re.compile("Uploading")).all_inner_texts()
-            if deadline is None and _shows_upload(late):
-                deadline = time.monotonic() + 1.0
+            if not loaded and _shows_upload(late):
+                deadline, loaded = time.monotonic() + 1.0, True
             late.wait_for_timeout(100)  # the poll of a real-time window
+        assert loaded, "the late browser never showed the uploaded model's plan"
         assert stale == []
         assert number_field(late, "Chains").input_value() == "4"
     finally:
