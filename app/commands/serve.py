@@ -7,10 +7,15 @@ bundled example.
 
 from __future__ import annotations
 
+import select
+import signal
+import socket
 import sys
-import time
 
 from chainfold.planner.plan_model import DisplaySettings
+
+#: The longest the server waits between two looks for a pending signal (s).
+WAKE_S = 1.0
 
 
 def register(subparsers) -> None:
@@ -49,7 +54,28 @@ def run(args) -> int:
     name = model.name if model else "no model (no bundled example found)"
     print(f"chainfold: serving {name}; press Ctrl+C to stop", file=sys.stderr, flush=True)
     try:
-        while True:
-            time.sleep(3600)
+        _until_signalled()
     finally:
         app.stop()
+
+
+def _until_signalled() -> None:
+    """Block until a signal handler raises (Ctrl+C, SIGTERM: app/cli.py), however busy.
+
+    The kernel hands a process's signal to any of its threads; Python runs the handler
+    in the main thread, but only once that thread runs again, and one asleep in
+    ``time.sleep(3600)`` slept on for the hour when the server's threads took SIGTERM.
+    A signal taken by any thread writes a byte to the wakeup fd this thread waits on, so
+    it wakes at once (and within WAKE_S if another wakeup fd was set meanwhile)."""
+    receive, send = socket.socketpair()
+    receive.setblocking(False)
+    send.setblocking(False)
+    previous = signal.set_wakeup_fd(send.fileno(), warn_on_full_buffer=False)
+    try:
+        while True:
+            if select.select([receive], [], [], WAKE_S)[0]:
+                receive.recv(4096)
+    finally:
+        signal.set_wakeup_fd(previous)
+        receive.close()
+        send.close()

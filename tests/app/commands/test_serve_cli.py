@@ -1,6 +1,10 @@
 """``chainfold serve``: URL on the first stdout line, a free port when the asked one is taken."""
 
+import ctypes
+import os
+import platform
 import select
+import signal
 import socket
 import subprocess
 import sys
@@ -57,3 +61,42 @@ def test_a_bad_port_is_refused(port):
     process = _serve("--port", port)
     _, err = process.communicate(timeout=60)
     assert process.returncode == 2 and "--port" in err.decode()
+
+
+#: Linux's tgkill(2): a signal to one thread of a process (the kernel's choice made here).
+SYS_TGKILL = {"x86_64": 234, "aarch64": 131}.get(platform.machine())
+
+
+@pytest.mark.skipif(
+    not sys.platform.startswith("linux") or SYS_TGKILL is None, reason="tgkill is Linux's"
+)
+@pytest.mark.parametrize(
+    ("signum", "status", "said"),
+    [
+        (signal.SIGTERM, 143, "chainfold: terminated"),
+        (signal.SIGINT, 130, "chainfold: interrupted"),
+    ],
+)
+def test_a_signal_taken_by_any_of_the_servers_threads_stops_it_at_once(signum, status, said):
+    """The kernel gives a process's signal to any of its threads; here one of the app's
+    own threads (not the main one) takes it, and the server still stops within seconds:
+    its main thread slept on for an hour when another thread took the signal."""
+    libc = ctypes.CDLL(None, use_errno=True)
+    process = _serve("--port", "0", "--chains", "4")
+    try:
+        _first_line(process)
+        time.sleep(1.0)  # every thread of the app started
+        threads = sorted(int(t) for t in os.listdir(f"/proc/{process.pid}/task"))
+        assert len(threads) >= 3, threads
+        workers = [t for t in threads if t != process.pid]
+        target = workers[len(workers) // 2]  # one of the app's threads, not the main one
+        assert libc.syscall(SYS_TGKILL, process.pid, target, int(signum)) == 0, ctypes.get_errno()
+        started = time.monotonic()
+        _, err = process.communicate(timeout=30)
+        took = time.monotonic() - started
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.communicate()
+    assert process.returncode == status and said in err.decode(), err.decode()[-500:]
+    assert took < 10.0, took  # app.stop's bounded joins; an hour before
