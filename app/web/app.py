@@ -48,6 +48,8 @@ __all__ = ["WebApp"]
 #: serialise and send the plan, not after the analysis's switch interval (5 ms,
 #: sys.getswitchinterval); app benchmark: 3-6 ms -> 1 ms from the publish to the tab.
 SEND_FIRST_S = 0.002
+#: How long ``stop`` waits for viser's server to wind down before it returns (s).
+SERVER_STOP_S = 1.0
 
 
 class WebApp:
@@ -140,6 +142,15 @@ class WebApp:
         self.gizmo.drags.stop()
         self.session.stop()
         self.fix_checker.stop()
+        # viser's stop waits up to 6 s for its event loop, which waits on any connection
+        # still opening: Chromium keeps a spare idle socket to a page's server, so a
+        # Ctrl+C took 6 s after a browser visited. The device is off by now and the port
+        # closes at once; the loop's wind-down goes on in a thread of its own.
+        stopping = threading.Thread(target=self._stop_server, name="viser-stop", daemon=True)
+        stopping.start()
+        stopping.join(SERVER_STOP_S)
+
+    def _stop_server(self) -> None:
         with contextlib.redirect_stdout(sys.stderr):
             self.server.stop()
 

@@ -100,3 +100,26 @@ def test_a_signal_taken_by_any_of_the_servers_threads_stops_it_at_once(signum, s
             process.communicate()
     assert process.returncode == status and said in err.decode(), err.decode()[-500:]
     assert took < 10.0, took  # app.stop's bounded joins; an hour before
+
+
+def test_a_browser_s_idle_spare_connection_does_not_hold_the_stop():
+    """Chromium keeps a spare connection open to a server it visited, idle (no request
+    yet); viser's stop waited 6 s on it. The server stops within seconds, and its port
+    is closed by then."""
+    process = _serve("--port", "0", "--chains", "4")
+    try:
+        port = int(_first_line(process).strip().rsplit(":", 1)[1])
+        with socket.create_connection(("127.0.0.1", port)):  # idle, as Chromium's spare
+            time.sleep(0.5)
+            started = time.monotonic()
+            process.terminate()
+            _, err = process.communicate(timeout=30)
+            took = time.monotonic() - started
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.communicate()
+    assert process.returncode == 143 and "chainfold: terminated" in err.decode()
+    assert took < 4.0, took  # 6.1 s before (viser's 1 s + 5 s joins)
+    with pytest.raises(ConnectionRefusedError):
+        socket.create_connection(("127.0.0.1", port), timeout=5).close()
