@@ -66,16 +66,16 @@ def _until_signalled() -> None:
     in the main thread, but only once that thread runs again, and one asleep in
     ``time.sleep(3600)`` slept on for the hour when the server's threads took SIGTERM.
     A signal taken by any thread writes a byte to the wakeup fd this thread waits on, so
-    it wakes at once (and within WAKE_S if another wakeup fd was set meanwhile)."""
+    it wakes at once. WAKE_S is a safety net: a byte the full (non-blocking) socket
+    dropped would leave the handler to the next timeout."""
     receive, send = socket.socketpair()
-    receive.setblocking(False)
-    send.setblocking(False)
-    previous = signal.set_wakeup_fd(send.fileno(), warn_on_full_buffer=False)
-    try:
-        while True:
-            if select.select([receive], [], [], WAKE_S)[0]:
-                receive.recv(4096)
-    finally:
-        signal.set_wakeup_fd(previous)
-        receive.close()
-        send.close()
+    with receive, send:
+        receive.setblocking(False)
+        send.setblocking(False)
+        previous = signal.set_wakeup_fd(send.fileno(), warn_on_full_buffer=False)
+        try:
+            while True:
+                if select.select([receive], [], [], WAKE_S)[0]:
+                    receive.recv(4096)
+        finally:
+            signal.set_wakeup_fd(previous)

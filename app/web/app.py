@@ -146,13 +146,12 @@ class WebApp:
         # still opening: Chromium keeps a spare idle socket to a page's server, so a
         # Ctrl+C took 6 s after a browser visited. The device is off by now and the port
         # closes at once; the loop's wind-down goes on in a thread of its own.
-        stopping = threading.Thread(target=self._stop_server, name="viser-stop", daemon=True)
-        stopping.start()
-        stopping.join(SERVER_STOP_S)
-
-    def _stop_server(self) -> None:
+        # (sys.stdout is the process's: it is redirected here, in the caller, for as long as
+        # stop waits, never left to a thread that may outlive it)
         with contextlib.redirect_stdout(sys.stderr):
-            self.server.stop()
+            stopping = threading.Thread(target=self.server.stop, name="viser-stop", daemon=True)
+            stopping.start()
+            stopping.join(SERVER_STOP_S)
 
     # -- re-planner callbacks (worker thread) -------------------------------------
     def _publish(self, result: PlanResult) -> None:

@@ -37,10 +37,9 @@ pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="needs PO
 FOLDS = "RLLRRLS"
 
 
-def _localized(state_file, profile) -> None:
-    """The device profile of the chain's true order (its state file's): the fold needs no
-    localization, which at real speed would take longer than the fold up to the loss."""
-    profile_from_truth(state_file, profile)
+# Each fold gets the device profile of the chain's true order (profile_from_truth, from its
+# state file): it needs no localization, which at real speed would take longer than the
+# fold up to the loss.
 
 
 def test_a_killed_host_loses_power_and_motor_at_once_its_port_closes(tmp_path):
@@ -52,7 +51,7 @@ def test_a_killed_host_loses_power_and_motor_at_once_its_port_closes(tmp_path):
         pty,
         state_file,
     ):
-        _localized(state_file, profile)
+        profile_from_truth(state_file, profile)
         killed = kill_while_powered(pty, plan, state_file, "--device-profile", str(profile))
         state, _ = wait_for_state(state_file, safe, timeout=5, poll_s=0.002)
         cut_after = time.monotonic() - killed
@@ -75,7 +74,7 @@ def test_a_frozen_host_loses_power_and_motor_after_the_quiet_limit(tmp_path):
         pty,
         state_file,
     ):
-        _localized(state_file, profile)
+        profile_from_truth(state_file, profile)
         with signal_while_powered(
             pty, plan, state_file, signal.SIGSTOP, "--device-profile", str(profile)
         ) as stopped:
@@ -97,7 +96,7 @@ def test_a_new_host_unfolds_at_once_after_the_old_one_was_killed_mid_fold(tmp_pa
         pty,
         state_file,
     ):
-        _localized(state_file, profile)
+        profile_from_truth(state_file, profile)
         kill_while_powered(pty, plan, state_file, "--device-profile", str(profile))
         partly = read_state(state_file)["chains"][0]["particles"]
         unfolded = device(pty, "--device-profile", str(profile), "unfold")

@@ -161,25 +161,36 @@ def _drag_up(page, x: int, y: int, pixels: int = 60) -> None:
     page.mouse.up()
 
 
-def test_dragging_the_scale_gizmo_rescales_the_model_and_undo_restores_it(app, page):
-    # The animation test before this one leaves the scene settling; difference against
-    # a still canvas, or the handle's position is taken from moving particles.
-    without = still_canvas_image(page)
+def _choose_gizmo(page, name: str) -> None:
     page.get_by_label("Gizmo", exact=True).click()
-    page.get_by_role("option", name="scale", exact=True).click()
+    page.get_by_role("option", name=name, exact=True).click()
+
+
+def _handle_points(page) -> tuple[list[tuple[int, int]], np.ndarray]:
+    """The scale handle's points for the camera as it is now (the gizmo's pixels against
+    the still canvas without it), and the canvas with it drawn."""
+    _choose_gizmo(page, "off")
+    without = still_canvas_image(page)
+    _choose_gizmo(page, "scale")
     points = _gizmo_handle(page, without)
-    shown = still_canvas_image(page)
+    return points, still_canvas_image(page)
+
+
+def test_dragging_the_scale_gizmo_rescales_the_model_and_undo_restores_it(app, page):
+    # The animation test before this one leaves the scene settling: the handle is found
+    # against a still canvas, or its position is taken from moving particles.
     scale = number_field(page, "Scale")
-    # a drag that missed the thin handle only turns the camera; on a loaded machine a drag
-    # can also be lost whole, so every point is tried twice
-    for x, y in points * 2:
-        _drag_up(page, x, y)
+    # a drag that missed the thin handle turns the camera instead, and the handle moves
+    # on the canvas: every try finds it anew (and takes the next of its points); on a
+    # loaded machine a drag can also be lost whole
+    for attempt in range(6):
+        points, shown = _handle_points(page)
+        _drag_up(page, *points[attempt % len(points)])
         with contextlib.suppress(PlaywrightTimeout):
             page.wait_for_function(
                 "e => parseFloat(e.value) > 1.1", arg=scale.element_handle(), timeout=8_000
             )
             break
-        shown = still_canvas_image(page)
     page.wait_for_function(
         "e => parseFloat(e.value) > 1.1", arg=scale.element_handle(), timeout=20_000
     )
@@ -190,8 +201,7 @@ def test_dragging_the_scale_gizmo_rescales_the_model_and_undo_restores_it(app, p
     )
     page.get_by_role("button", name="Undo").click()
     page.wait_for_function("e => e.value === '1'", arg=scale.element_handle(), timeout=20_000)
-    page.get_by_label("Gizmo", exact=True).click()
-    page.get_by_role("option", name="off", exact=True).click()
+    _choose_gizmo(page, "off")
 
 
 def test_import_a_plan_file_through_the_gui(app, page, tmp_path):

@@ -59,8 +59,13 @@ def test_two_browsers_changing_chains_at_once_agree_with_the_plan(server, browse
 
 
 def _shows_upload(page) -> bool:
-    """Whether ``page`` shows the uploaded model's plan (its summary names pyramid.stl)."""
-    return page.evaluate("() => document.body.innerText.includes('pyramid.stl')")
+    """Whether ``page`` shows the uploaded model's plan: its summary names pyramid.stl (the
+    summary only, as helpers.summary_text reads it: a notification naming the file does
+    not count). No wait: False while there is no summary yet."""
+    line = page.get_by_text("chains ×").first
+    if not line.count():
+        return False
+    return "pyramid.stl" in line.locator("xpath=../..").inner_text(timeout=5_000)
 
 
 def test_a_new_browser_sees_no_stale_upload_notification(server, browser):

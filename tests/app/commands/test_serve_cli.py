@@ -104,8 +104,8 @@ def test_a_signal_taken_by_any_of_the_servers_threads_stops_it_at_once(signum, s
 
 def test_a_browser_s_idle_spare_connection_does_not_hold_the_stop():
     """Chromium keeps a spare connection open to a server it visited, idle (no request
-    yet); viser's stop waited 6 s on it. The server stops within seconds, and its port
-    is closed by then."""
+    yet); viser's stop waited 6 s on it. The server stops within seconds (its port closed
+    before the process ends: tests/app/web/test_app_stop.py)."""
     process = _serve("--port", "0", "--chains", "4")
     try:
         port = int(_first_line(process).strip().rsplit(":", 1)[1])
@@ -121,5 +121,3 @@ def test_a_browser_s_idle_spare_connection_does_not_hold_the_stop():
             process.communicate()
     assert process.returncode == 143 and "chainfold: terminated" in err.decode()
     assert took < 4.0, took  # 6.1 s before (viser's 1 s + 5 s joins)
-    with pytest.raises(ConnectionRefusedError):
-        socket.create_connection(("127.0.0.1", port), timeout=5).close()

@@ -129,7 +129,7 @@ def test_no_strap_heats_past_a_quarter_of_its_unlock_heat_through_the_firmware(t
         truth = read_state(state_file)
         assert session.chains() == [c["roms"] for c in truth["chains"]]
     peaks = truth["chains"][0]["heat_peak"]
-    assert len(peaks) == 30 and 0.0 < max(peaks) < PROBE_HEAT_LIMIT == 0.25, max(peaks)
+    assert len(peaks) == 30 and 0.0 < max(peaks) < PROBE_HEAT_LIMIT, max(peaks)
     profile = HardwareProfile()
     paced = PROBE_HEAT_LIMIT * (strap_current_ma(profile) / strap_current_range_ma(profile)[1]) ** 2
     assert max(peaks) <= paced, (max(peaks), paced)

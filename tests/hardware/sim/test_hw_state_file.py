@@ -3,7 +3,8 @@
 Hand-worked: the file reads back as the snapshot written, an unchanged snapshot leaves the
 file alone, a changed one replaces it whole (a new inode: renamed into place), a reader
 racing a stream of writes never sees half a file, and a file that cannot be written is
-one InputError naming it, with no temporary file left behind.
+one InputError naming it, with no temporary file left behind; a link is followed and an
+existing file keeps its permissions.
 """
 
 from __future__ import annotations
@@ -86,3 +87,18 @@ def test_a_file_that_cannot_be_written_is_one_input_error_and_leaves_nothing(tmp
         StateFileWriter(directory)(_snapshot(0.0))
     assert [p.name for p in tmp_path.iterdir()] == ["a-directory"]
     assert list(directory.iterdir()) == []
+
+
+def test_a_link_is_followed_and_an_existing_file_keeps_its_permissions(tmp_path):
+    """As plumbing.write_text writes a user's output (docs/limits.md "Files")."""
+    target = tmp_path / "truth.json"
+    target.write_text("{}")
+    target.chmod(0o600)
+    link = tmp_path / "state.json"
+    link.symlink_to(target.name)
+    write = StateFileWriter(link)
+    write(_snapshot(1.0))
+    write(_snapshot(2.0))
+    assert link.is_symlink() and read_state(link)["sim_time_ms"] == 2.0
+    assert (target.stat().st_mode & 0o777) == 0o600
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["state.json", "truth.json"]
