@@ -63,6 +63,20 @@ def test_a_bad_port_is_refused(port):
     assert process.returncode == 2 and "--port" in err.decode()
 
 
+def _ended(process) -> tuple[float, str]:
+    """(seconds until ``process`` ended, its stderr), at most 30 s after a signal."""
+    started = time.monotonic()
+    _, err = process.communicate(timeout=30)
+    return time.monotonic() - started, err.decode()
+
+
+def _killed(process) -> None:
+    """``process`` killed if it is still running (a failed test leaves no server)."""
+    if process.poll() is None:
+        process.kill()
+        process.communicate()
+
+
 #: Linux's tgkill(2): a signal to one thread of a process (the kernel's choice made here).
 SYS_TGKILL = {"x86_64": 234, "aarch64": 131}.get(platform.machine())
 
@@ -91,14 +105,10 @@ def test_a_signal_taken_by_any_of_the_servers_threads_stops_it_at_once(signum, s
         workers = [t for t in threads if t != process.pid]
         target = workers[len(workers) // 2]  # one of the app's threads, not the main one
         assert libc.syscall(SYS_TGKILL, process.pid, target, int(signum)) == 0, ctypes.get_errno()
-        started = time.monotonic()
-        _, err = process.communicate(timeout=30)
-        took = time.monotonic() - started
+        took, err = _ended(process)
     finally:
-        if process.poll() is None:
-            process.kill()
-            process.communicate()
-    assert process.returncode == status and said in err.decode(), err.decode()[-500:]
+        _killed(process)
+    assert process.returncode == status and said in err, err[-500:]
     assert took < 10.0, took  # app.stop's bounded joins; an hour before
 
 
@@ -111,13 +121,9 @@ def test_a_browser_s_idle_spare_connection_does_not_hold_the_stop():
         port = int(_first_line(process).strip().rsplit(":", 1)[1])
         with socket.create_connection(("127.0.0.1", port)):  # idle, as Chromium's spare
             time.sleep(0.5)
-            started = time.monotonic()
             process.terminate()
-            _, err = process.communicate(timeout=30)
-            took = time.monotonic() - started
+            took, err = _ended(process)
     finally:
-        if process.poll() is None:
-            process.kill()
-            process.communicate()
-    assert process.returncode == 143 and "chainfold: terminated" in err.decode()
+        _killed(process)
+    assert process.returncode == 143 and "chainfold: terminated" in err
     assert took < 4.0, took  # 6.1 s before (viser's 1 s + 5 s joins)
