@@ -1,4 +1,8 @@
-"""Outputs go where ``-o`` points, the way Unix tools write them (docs/limits.md "Files")."""
+"""Outputs go where ``-o`` points, the way Unix tools write them (docs/limits.md "Files").
+
+The rules of where a text goes hold for both writers: ``write_texts`` (a command's outputs)
+and ``RewrittenFile`` (a file replaced again and again: the virtual chain's state file).
+"""
 
 from __future__ import annotations
 
@@ -10,7 +14,15 @@ import pytest
 from support.limits_helpers import run_capped
 
 from chainfold.planner.errors import InputError
-from chainfold.planner.files.plumbing import write_texts
+from chainfold.planner.files.plumbing import RewrittenFile, write_texts
+
+
+@pytest.fixture(params=["write_texts", "RewrittenFile"])
+def write(request):
+    """write(path, text) by one of the two writers."""
+    if request.param == "write_texts":
+        return lambda path, text: write_texts([(path, text)])
+    return lambda path, text: RewrittenFile(path).write(text)
 
 
 @pytest.fixture
@@ -20,35 +32,35 @@ def umask_022():
     os.umask(old)
 
 
-def test_a_new_file_gets_0666_less_the_umask(tmp_path, umask_022):
-    write_texts([(tmp_path / "new.json", "{}")])
+def test_a_new_file_gets_0666_less_the_umask(tmp_path, umask_022, write):
+    write(tmp_path / "new.json", "{}")
     assert stat.S_IMODE(os.stat(tmp_path / "new.json").st_mode) == 0o644
 
 
-def test_an_existing_file_keeps_its_permissions(tmp_path, umask_022):
+def test_an_existing_file_keeps_its_permissions(tmp_path, umask_022, write):
     path = tmp_path / "old.json"
     path.write_text("old")
     os.chmod(path, 0o640)
-    write_texts([(path, "new")])
+    write(path, "new")
     assert path.read_text() == "new"
     assert stat.S_IMODE(os.stat(path).st_mode) == 0o640
 
 
-def test_a_symbolic_link_is_followed_and_stays_a_link(tmp_path):
+def test_a_symbolic_link_is_followed_and_stays_a_link(tmp_path, write):
     target = tmp_path / "real" / "plan.json"
     target.parent.mkdir()
     target.write_text("old")
     link = tmp_path / "plan.json"
     link.symlink_to(target)
-    write_texts([(link, "new")])
+    write(link, "new")
     assert link.is_symlink() and os.readlink(link) == str(target)
     assert target.read_text() == "new"
 
 
-def test_a_dangling_link_creates_the_file_it_names(tmp_path):
+def test_a_dangling_link_creates_the_file_it_names(tmp_path, write):
     link = tmp_path / "out.json"
     link.symlink_to(tmp_path / "made.json")
-    write_texts([(link, "new")])
+    write(link, "new")
     assert link.is_symlink() and (tmp_path / "made.json").read_text() == "new"
 
 
@@ -62,20 +74,20 @@ def _fifo_with_reader(folder):
     return fifo, reader, got
 
 
-def test_a_fifo_is_written_in_place(tmp_path):
+def test_a_fifo_is_written_in_place(tmp_path, write):
     fifo, reader, got = _fifo_with_reader(tmp_path)
-    write_texts([(fifo, "through the pipe")])
+    write(fifo, "through the pipe")
     reader.join(timeout=10)
     assert got == ["through the pipe"]
     assert stat.S_ISFIFO(os.stat(fifo).st_mode)
 
 
-def test_a_device_is_written_in_place():
+def test_a_device_is_written_in_place(write):
     """A terminal (a pty of the test's own, not a device the machine needs)."""
     master, slave = os.openpty()
     try:
         name = os.ttyname(slave)
-        write_texts([(name, "to the terminal")])
+        write(name, "to the terminal")
         assert stat.S_ISCHR(os.stat(name).st_mode)
         assert b"to the terminal" in os.read(master, 100)
     finally:
